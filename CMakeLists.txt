@@ -1,0 +1,95 @@
+cmake_minimum_required(VERSION 3.20)
+project(kettle LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(KETTLE_BUILD_TESTS "Build the test suite" ON)
+option(KETTLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(KETTLE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenCL REQUIRED)
+# Debian 12's OpenImageIO CMake config points at /usr/include/opencv4 unless OpenCV's headers are
+# installed too; find the library directly instead of pulling OpenCV in.
+find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h REQUIRED)
+find_library(OIIO_LIBRARY OpenImageIO REQUIRED)
+find_library(OIIO_UTIL_LIBRARY OpenImageIO_Util REQUIRED)
+find_package(glm REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# --- OpenCL sources, embedded at build time --------------------------------------------------
+# Every file under src/cl/ is embedded under its path relative to src/cl/. The runtime resolves
+# #include itself and inserts #line markers, so compiler errors name the real file and line.
+file(GLOB_RECURSE KETTLE_CL_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/cl/*.cl ${PROJECT_SOURCE_DIR}/src/cl/*.h)
+set(KETTLE_EMBEDDED_CPP ${PROJECT_BINARY_DIR}/generated/embedded_kernels.cpp)
+add_custom_command(
+  OUTPUT ${KETTLE_EMBEDDED_CPP}
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}/src/cl -DOUT=${KETTLE_EMBEDDED_CPP}
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${KETTLE_CL_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
+  COMMENT "Embedding OpenCL sources")
+
+# --- Scene description: parser, PLY, spectra (no OpenCL) --------------------------------------
+file(GLOB KETTLE_SCENE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/host/scene/*.cpp)
+add_library(kettle_scene STATIC ${KETTLE_SCENE_SOURCES})
+target_include_directories(kettle_scene PUBLIC ${PROJECT_SOURCE_DIR}/src/host ${PROJECT_SOURCE_DIR}/src/cl)
+target_link_libraries(kettle_scene PUBLIC glm::glm)
+target_compile_options(kettle_scene PRIVATE -Wall -Wextra)
+
+# --- Everything else on the host --------------------------------------------------------------
+file(GLOB KETTLE_CORE_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/host/cl/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/host/accel/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/host/render/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/host/bench/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/host/util/*.cpp)
+add_library(kettle_core STATIC ${KETTLE_CORE_SOURCES} ${KETTLE_EMBEDDED_CPP})
+target_include_directories(kettle_core PUBLIC ${PROJECT_SOURCE_DIR}/src/host ${PROJECT_SOURCE_DIR}/src/cl)
+target_include_directories(kettle_core SYSTEM PRIVATE ${OIIO_INCLUDE_DIR})
+target_compile_definitions(kettle_core PUBLIC
+  CL_TARGET_OPENCL_VERSION=120
+  KETTLE_CL_SOURCE_DIR="${PROJECT_SOURCE_DIR}/src/cl"
+  KETTLE_DEFAULT_KERNEL_CACHE="${PROJECT_BINARY_DIR}/kernel-cache")
+target_link_libraries(kettle_core PUBLIC kettle_scene OpenCL::OpenCL ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY}
+                      embree Threads::Threads)
+target_compile_options(kettle_core PRIVATE -Wall -Wextra)
+
+add_executable(kettle ${PROJECT_SOURCE_DIR}/src/host/cli/main.cpp)
+target_link_libraries(kettle PRIVATE kettle_core CLI11::CLI11)
+target_compile_options(kettle PRIVATE -Wall -Wextra)
+
+if(KETTLE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB KETTLE_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*.cpp)
+  add_executable(kettle_tests ${KETTLE_TEST_SOURCES})
+  target_link_libraries(kettle_tests PRIVATE kettle_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(kettle_tests PRIVATE
+    KETTLE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+    KETTLE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+    KETTLE_BINARY="$<TARGET_FILE:kettle>")
+  add_dependencies(kettle_tests kettle)
+  # Scene-description tests need no OpenCL device: a separate binary, fast to build and run.
+  file(GLOB KETTLE_SCENE_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/scene/*.cpp)
+  include(GoogleTest)
+  if(KETTLE_SCENE_TEST_SOURCES)
+    add_executable(kettle_scene_tests ${KETTLE_SCENE_TEST_SOURCES})
+    target_link_libraries(kettle_scene_tests PRIVATE kettle_scene GTest::gtest GTest::gtest_main)
+    target_compile_definitions(kettle_scene_tests PRIVATE
+      KETTLE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+      KETTLE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+    gtest_discover_tests(kettle_scene_tests DISCOVERY_TIMEOUT 60)
+  endif()
+  gtest_discover_tests(kettle_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/kernel-cache")
+endif()

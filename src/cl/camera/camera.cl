@@ -1,0 +1,62 @@
+// pbrt-v4 perspective camera: fov spans the shorter image axis, raster y runs down, thin lens.
+// Rays carry differentials for one pixel step in x and y (the glint footprint needs them).
+#ifndef KETTLE_CAMERA_CL
+#define KETTLE_CAMERA_CL
+
+#include "shared/types.h"
+#include "common/math.cl"
+
+typedef struct {
+    float3 o, d;
+    float3 ox, dx;  // the ray one pixel to the right
+    float3 oy, dy;  // the ray one pixel down
+    bool has_differentials;
+} Ray;
+
+inline float2 sample_concentric_disk(float2 u) {
+    float2 p = 2.0f * u - 1.0f;
+    if (p.x == 0.0f && p.y == 0.0f) return (float2)(0.0f, 0.0f);
+    float r, theta;
+    if (fabs(p.x) > fabs(p.y)) { r = p.x; theta = (PI_F / 4.0f) * (p.y / p.x); }
+    else { r = p.y; theta = PI_F / 2.0f - (PI_F / 4.0f) * (p.x / p.y); }
+    return r * (float2)(cos(theta), sin(theta));
+}
+
+// One camera-space ray through raster position (rx, ry) from lens point `lens`.
+inline void camera_ray_camera_space(__global const RenderParams* p, float rx, float ry,
+                                    float2 lens, float3* o, float3* d) {
+    float sx = -p->screen_x + 2.0f * p->screen_x * (rx / (float)p->width);
+    float sy = p->screen_y - 2.0f * p->screen_y * (ry / (float)p->height);
+    float3 dir = (float3)(sx, sy, 1.0f);
+    float3 origin = (float3)(0.0f, 0.0f, 0.0f);
+    if (p->lens_radius > 0.0f) {
+        float3 focus = dir * p->focal_distance;  // dir.z == 1: the focal plane is z = focal_distance
+        origin = (float3)(lens.x, lens.y, 0.0f);
+        dir = focus - origin;
+    }
+    *o = origin;
+    *d = normalize(dir);
+}
+
+inline float3 camera_to_world_dir(__global const RenderParams* p, float3 v) {
+    return p->camera_right.xyz * v.x + p->camera_up.xyz * v.y + p->camera_forward.xyz * v.z;
+}
+
+inline Ray camera_generate_ray(__global const RenderParams* p, float rx, float ry, float2 u_lens) {
+    float2 lens = p->lens_radius * sample_concentric_disk(u_lens);
+    float3 o, d, ox, dx, oy, dy;
+    camera_ray_camera_space(p, rx, ry, lens, &o, &d);
+    camera_ray_camera_space(p, rx + 1.0f, ry, lens, &ox, &dx);
+    camera_ray_camera_space(p, rx, ry + 1.0f, lens, &oy, &dy);
+    Ray r;
+    r.o = p->camera_origin.xyz + camera_to_world_dir(p, o);
+    r.d = camera_to_world_dir(p, d);
+    r.ox = p->camera_origin.xyz + camera_to_world_dir(p, ox);
+    r.dx = camera_to_world_dir(p, dx);
+    r.oy = p->camera_origin.xyz + camera_to_world_dir(p, oy);
+    r.dy = camera_to_world_dir(p, dy);
+    r.has_differentials = true;
+    return r;
+}
+
+#endif

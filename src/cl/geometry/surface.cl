@@ -1,0 +1,96 @@
+// What shading needs at a ray/triangle hit: position, normals, uv, dp/du, dp/dv, and the ray
+// differentials' footprint (dp/dx, dp/dy, duv/dx, duv/dy) when the ray carries them.
+#ifndef KETTLE_GEOMETRY_SURFACE_CL
+#define KETTLE_GEOMETRY_SURFACE_CL
+
+#include "shared/types.h"
+#include "common/math.cl"
+#include "accel/bvh.cl"
+#include "camera/camera.cl"
+
+typedef struct {
+    float3 p;
+    float3 ng;     // geometric normal (faces the same side as ns)
+    float3 ns;     // interpolated shading normal
+    float2 uv;
+    float3 dpdu, dpdv;
+    float3 dpdx, dpdy;  // zero when the ray has no differentials
+    float2 duvdx, duvdy;
+    uint material;
+} SurfaceHit;
+
+// Position, normals and uv of hit `h` (triangle in BVH order).
+inline SurfaceHit surface_from_hit(__global const Triangle* tris, __global const TriangleInfo* infos,
+                                   __global const Vertex* verts, Hit h, const Ray* ray) {
+    Triangle tri = tris[h.prim];
+    TriangleInfo info = infos[h.prim];
+    Vertex v0 = verts[info.i0], v1 = verts[info.i1], v2 = verts[info.i2];
+    float b0 = 1.0f - h.b1 - h.b2;
+    SurfaceHit s;
+    float3 p0 = tri.v0.xyz, p1 = tri.v1.xyz, p2 = tri.v2.xyz;
+    s.p = b0 * p0 + h.b1 * p1 + h.b2 * p2;
+    s.material = info.material;
+
+    float3 n = cross(p0 - p2, p1 - p2);
+    s.ng = normalize(n);
+    if (v0.normal.w > 0.0f) {
+        float3 ns = b0 * v0.normal.xyz + h.b1 * v1.normal.xyz + h.b2 * v2.normal.xyz;
+        float len2 = dot(ns, ns);
+        s.ns = len2 > 0.0f ? ns * rsqrt(len2) : s.ng;
+        if (dot(s.ng, s.ns) < 0.0f) s.ng = -s.ng;
+    } else {
+        s.ns = s.ng;
+    }
+
+    // pbrt's default when a mesh has no uv: (0,0), (1,0), (1,1) on every triangle.
+    float2 uv0 = v0.uv.z > 0.0f ? v0.uv.xy : (float2)(0.0f, 0.0f);
+    float2 uv1 = v1.uv.z > 0.0f ? v1.uv.xy : (float2)(1.0f, 0.0f);
+    float2 uv2 = v2.uv.z > 0.0f ? v2.uv.xy : (float2)(1.0f, 1.0f);
+    s.uv = b0 * uv0 + h.b1 * uv1 + h.b2 * uv2;
+    float2 duv02 = uv0 - uv2, duv12 = uv1 - uv2;
+    float3 dp02 = p0 - p2, dp12 = p1 - p2;
+    float det = duv02.x * duv12.y - duv02.y * duv12.x;
+    if (fabs(det) > 1e-12f) {
+        float inv = 1.0f / det;
+        s.dpdu = (duv12.y * dp02 - duv02.y * dp12) * inv;
+        s.dpdv = (duv02.x * dp12 - duv12.x * dp02) * inv;
+    } else {
+        Frame f = frame_from_normal(s.ng);
+        s.dpdu = f.t;
+        s.dpdv = f.b;
+    }
+
+    // Footprint: intersect the offset rays with the tangent plane, then express the offsets
+    // in (u, v) by least squares on dp/du, dp/dv.
+    s.dpdx = s.dpdy = (float3)(0.0f);
+    s.duvdx = s.duvdy = (float2)(0.0f);
+    if (ray->has_differentials) {
+        float d = dot(s.ng, s.p);
+        float tx = (d - dot(s.ng, ray->ox)) / dot(s.ng, ray->dx);
+        float ty = (d - dot(s.ng, ray->oy)) / dot(s.ng, ray->dy);
+        if (isfinite(tx) && isfinite(ty)) {
+            s.dpdx = ray->ox + tx * ray->dx - s.p;
+            s.dpdy = ray->oy + ty * ray->dy - s.p;
+            float a00 = dot(s.dpdu, s.dpdu), a01 = dot(s.dpdu, s.dpdv), a11 = dot(s.dpdv, s.dpdv);
+            float inv_det = 1.0f / (a00 * a11 - a01 * a01);
+            if (isfinite(inv_det)) {
+                float bx0 = dot(s.dpdu, s.dpdx), bx1 = dot(s.dpdv, s.dpdx);
+                float by0 = dot(s.dpdu, s.dpdy), by1 = dot(s.dpdv, s.dpdy);
+                s.duvdx = (float2)(a11 * bx0 - a01 * bx1, a00 * bx1 - a01 * bx0) * inv_det;
+                s.duvdy = (float2)(a11 * by0 - a01 * by1, a00 * by1 - a01 * by0) * inv_det;
+            }
+        }
+    }
+    return s;
+}
+
+// Ray origin just off the surface on the side of `dir`: an offset along the geometric normal
+// scaled with the magnitude of the position, so it stays above float rounding far from the origin.
+inline float3 surface_offset_origin(float3 p, float3 ng, float3 dir) {
+    float3 ap = fabs(p);
+    float scale = 1e-4f * fmax(1.0f, fmax(ap.x, fmax(ap.y, ap.z)));
+    float3 offset = ng * scale;
+    return dot(dir, ng) >= 0.0f ? p + offset : p - offset;
+}
+
+#endif

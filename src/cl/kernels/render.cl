@@ -1,0 +1,47 @@
+// Entry point of the megakernel path tracer: one work item per pixel, `sample_count` samples
+// starting at `sample_begin`, accumulated into the film buffers.
+#ifdef KETTLE_HAS_FP64
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#endif
+#include "shared/types.h"
+#include "integrator/path.cl"
+#include "integrator/film.cl"
+
+// accum[pixel]    = (sum w L.rgb, sum w)
+// accum_sq[pixel] = (sum (w L.rgb)^2, sample count)
+// counters[0]: samples whose radiance was NaN or Inf (dropped, reported by the host)
+// counters[1]: rays traced
+__kernel void render_megakernel(__global const RenderParams* params, __global const BvhNode* nodes,
+                                __global const Triangle* tris, __global const TriangleInfo* infos,
+                                __global const Vertex* verts, __global const Material* materials,
+                                __global const Light* lights, __global float4* accum,
+                                __global float4* accum_sq, __global uint* counters) {
+    uint pixel = get_global_id(0);
+    if (pixel >= params->width * params->height) return;
+    uint px = pixel % params->width, py = pixel / params->width;
+    SceneView sc = {params, nodes, tris, infos, verts, materials, lights};
+
+    uint rays = 0u, nonfinite = 0u;
+    float4 acc = accum[pixel];
+    float4 acc_sq = accum_sq[pixel];
+    for (uint s = params->sample_begin; s < params->sample_begin + params->sample_count; ++s) {
+        Rng rng = rng_make(pixel, s, params->seed);
+        float2 u_filter = rng_next2(&rng);
+        float2 u_lens = rng_next2(&rng);
+        float w;
+        float2 offset = film_sample_filter(params, u_filter, &w);
+        Ray ray = camera_generate_ray(params, (float)px + 0.5f + offset.x, (float)py + 0.5f + offset.y, u_lens);
+        float3 L = path_trace(&sc, ray, &rng, &rays);
+        if (!all_finite3(L)) {
+            nonfinite += 1u;
+            L = (float3)(0.0f);
+        }
+        float3 wl = w * L;
+        acc += (float4)(wl, w);
+        acc_sq += (float4)(wl * wl, 1.0f);
+    }
+    accum[pixel] = acc;
+    accum_sq[pixel] = acc_sq;
+    if (nonfinite) atomic_add(&counters[0], nonfinite);
+    atomic_add(&counters[1], rays);
+}

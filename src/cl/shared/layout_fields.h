@@ -1,0 +1,23 @@
+// The struct members whose offsets the layout probe compares between host and device. One list,
+// expanded by the probe kernel (kernels/probe_layout.cl) and by the host (src/host/cl/layout.cpp).
+#ifndef KETTLE_SHARED_LAYOUT_FIELDS_H
+#define KETTLE_SHARED_LAYOUT_FIELDS_H
+
+#define KETTLE_LAYOUT_FIELDS(SIZE, OFFSET)                                                       \
+    SIZE(BvhNode) OFFSET(BvhNode, lmax) OFFSET(BvhNode, rmin) OFFSET(BvhNode, rmax)              \
+    SIZE(Triangle) OFFSET(Triangle, v1) OFFSET(Triangle, v2)                                     \
+    SIZE(TriangleInfo) OFFSET(TriangleInfo, i1) OFFSET(TriangleInfo, material)                   \
+    SIZE(Vertex) OFFSET(Vertex, uv)                                                              \
+    SIZE(Material) OFFSET(Material, eta) OFFSET(Material, k) OFFSET(Material, alpha_x)           \
+    OFFSET(Material, alpha_y) OFFSET(Material, type)                                             \
+    SIZE(Light) OFFSET(Light, emission) OFFSET(Light, type)                                      \
+    SIZE(RenderParams) OFFSET(RenderParams, camera_right) OFFSET(RenderParams, env_radiance)     \
+    OFFSET(RenderParams, screen_x) OFFSET(RenderParams, width) OFFSET(RenderParams, seed)        \
+    OFFSET(RenderParams, sample_begin) OFFSET(RenderParams, env_light_index)                     \
+    OFFSET(RenderParams, filter_type) OFFSET(RenderParams, filter_sigma)                         \
+    OFFSET(RenderParams, filter_cdf_x) OFFSET(RenderParams, filter_cdf_y)                        \
+    OFFSET(RenderParams, filter_integral_x) OFFSET(RenderParams, filter_integral_y)              \
+    SIZE(RayRecord) OFFSET(RayRecord, direction)                                                 \
+    SIZE(HitRecord) OFFSET(HitRecord, prim) OFFSET(HitRecord, b2)
+
+#endif

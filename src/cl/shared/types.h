@@ -1,0 +1,123 @@
+// Host <-> device struct layouts: the only place they are defined. Members are 4-byte scalars and
+// 16-byte vectors only (never float3, bool, size_t or pointers), with explicit padding, so OpenCL C
+// and C++ agree; host static_asserts (src/host/cl/layout.cpp) and the probe kernel
+// (kernels/probe_layout.cl) check it on every device.
+#ifndef KETTLE_SHARED_TYPES_H
+#define KETTLE_SHARED_TYPES_H
+
+#include "shared/compat.h"
+
+#ifndef KETTLE_DEVICE
+namespace kettle::dev {
+#endif
+
+// Two-child BVH node holding both children's boxes (Aila-Laine layout, 64 bytes).
+// The .w lanes carry integers (as_int on the device): lmin.w/rmin.w = child, lmax.w/rmax.w =
+// count. count == 0: child is an inner node index. count > 0: child is the first of `count`
+// triangles in BVH order.
+typedef struct {
+    float4 lmin, lmax;
+    float4 rmin, rmax;
+} BvhNode;
+
+// Triangle vertices in world space, in BVH order, for intersection only (48 bytes).
+typedef struct {
+    float4 v0, v1, v2;
+} Triangle;
+
+// What shading needs about a triangle, in BVH order: vertex indices and material.
+typedef struct {
+    uint i0, i1, i2;
+    uint material;
+} TriangleInfo;
+
+// Per-vertex shading data. has_normal/has_uv are per mesh but stored per vertex to keep the
+// kernel free of a mesh table: normal.w = 1 if the normal is real, uv.z = 1 if uv is real.
+typedef struct {
+    float4 normal;  // xyz unit shading normal, w: 1 = given, 0 = use the geometric normal
+    float4 uv;      // xy texture coordinates, z: 1 = given, 0 = pbrt's per-triangle default
+} Vertex;
+
+#define MATERIAL_DIFFUSE 0u
+#define MATERIAL_CONDUCTOR 1u
+
+typedef struct {
+    float4 reflectance;  // diffuse albedo (rgb)
+    float4 eta;          // conductor: real part of the complex IOR (rgb)
+    float4 k;            // conductor: imaginary part (rgb)
+    float alpha_x;       // GGX alpha along dp/du
+    float alpha_y;       // GGX alpha along dp/dv
+    uint type;           // MATERIAL_*
+    uint pad0;
+} Material;
+
+#define LIGHT_POINT 0u
+#define LIGHT_DISTANT 1u
+#define LIGHT_INFINITE 2u
+
+typedef struct {
+    float4 position;   // point: world position; distant: unit direction toward the light
+    float4 emission;   // point: intensity; distant/infinite: radiance (rgb)
+    uint type;         // LIGHT_*
+    uint pad0, pad1, pad2;
+} Light;
+
+#define FILTER_BOX 0u
+#define FILTER_GAUSSIAN 1u
+// Bins of the tabulated 1D filter distribution used to importance-sample the pixel filter.
+#define FILTER_TABLE_SIZE 64
+
+// Everything a render launch needs besides the scene arrays (one buffer, not kernel arguments).
+typedef struct {
+    float4 camera_origin;   // world
+    float4 camera_right;    // world unit vectors of pbrt's camera axes
+    float4 camera_up;
+    float4 camera_forward;
+    float4 env_radiance;    // sum of constant infinite lights (rgb)
+
+    float screen_x;         // half-extent of the image plane at z = 1 (tan(fov/2) * aspect)
+    float screen_y;
+    float lens_radius;
+    float focal_distance;
+
+    uint width;
+    uint height;
+    uint max_depth;         // scattering events (pbrt-v4 maxdepth)
+    uint seed;
+
+    uint sample_begin;      // index of the first sample this launch takes per pixel
+    uint sample_count;      // samples per pixel in this launch
+    uint light_count;
+    uint env_light_index;   // index of the infinite light in the light list, or ~0u
+
+    uint filter_type;       // FILTER_*
+    float filter_radius_x;
+    float filter_radius_y;
+    float filter_sigma;
+
+    // Gaussian filter: cdf over [-radius, radius] per axis, FILTER_TABLE_SIZE + 1 entries each,
+    // and the integral of the 1D filter (to turn bin probabilities into a pdf).
+    float filter_cdf_x[FILTER_TABLE_SIZE + 1];
+    float filter_cdf_y[FILTER_TABLE_SIZE + 1];
+    float filter_integral_x;
+    float filter_integral_y;
+    uint pad0, pad1, pad2, pad3;
+} RenderParams;
+
+// Ray in/out records for the traversal test and benchmark kernels.
+typedef struct {
+    float4 origin;     // w = tmin
+    float4 direction;  // w = tmax
+} RayRecord;
+
+typedef struct {
+    float t;       // hit distance, or INFINITY on a miss
+    uint prim;     // triangle in BVH order, or ~0u on a miss
+    float b1, b2;  // barycentrics of v1 and v2
+} HitRecord;
+
+#ifndef KETTLE_DEVICE
+}  // namespace kettle::dev
+#endif
+
+#endif

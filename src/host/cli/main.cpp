@@ -1,0 +1,154 @@
+// kettle: command-line entry point. Subcommands: render, devices, bench-bvh.
+#include "bench/bench_bvh.h"
+#include "cl/runtime.h"
+#include "render/image_io.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+void onSignal(int) { g_stop.store(true); }
+
+// One line on stderr, redrawn: [#####.....] 12/64 spp  3.2 s
+void drawProgress(int done, int total, double seconds) {
+    const int width = 40;
+    int filled = total > 0 ? (int)((double)done / total * width) : width;
+    std::string bar(filled, '#');
+    bar.resize(width, '.');
+    double eta = done > 0 ? seconds / done * (total - done) : 0.0;
+    std::fprintf(stderr, "\r[%s] %d/%d spp  %.1f s  eta %.1f s ", bar.c_str(), done, total, seconds, eta);
+    if (done == total) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+}
+
+std::string humanRate(double perSecond) {
+    char buf[64];
+    if (perSecond >= 1e9) std::snprintf(buf, sizeof buf, "%.2f G", perSecond / 1e9);
+    else if (perSecond >= 1e6) std::snprintf(buf, sizeof buf, "%.2f M", perSecond / 1e6);
+    else if (perSecond >= 1e3) std::snprintf(buf, sizeof buf, "%.2f k", perSecond / 1e3);
+    else std::snprintf(buf, sizeof buf, "%.2f ", perSecond);
+    return buf;
+}
+
+struct RenderArgs {
+    std::string scene;
+    int spp = 0;
+    std::string outfile;
+    uint32_t seed = 0;
+    std::string device;
+    bool quiet = false;
+};
+
+int runRender(const RenderArgs& args) {
+    kettle::Scene scene = kettle::parseSceneFile(args.scene);
+    int spp = args.spp > 0 ? args.spp : scene.sampler.pixelSamples;
+    std::string out = args.outfile;
+    if (out.empty()) {
+        std::filesystem::path f = scene.film.filename;
+        out = f.is_absolute() ? f.string() : (std::filesystem::path(scene.directory) / f).string();
+    }
+    kettle::ocl::DeviceInfo dev = kettle::ocl::selectDevice(args.device);
+    std::fprintf(stderr, "kettle: rendering %s: %dx%d, %d spp, maxdepth %d, %zu triangles, %zu lights\n",
+                 args.scene.c_str(), scene.film.xResolution, scene.film.yResolution, spp,
+                 scene.integrator.maxDepth, scene.triangleCount(), scene.lights.size());
+    std::fprintf(stderr, "kettle: device [%d] %s / %s\n", dev.index, dev.platformName.c_str(), dev.deviceName.c_str());
+
+    kettle::ocl::Context ctx(dev);
+    kettle::Renderer renderer(ctx, scene);
+    auto start = std::chrono::steady_clock::now();
+    kettle::RenderOptions opt;
+    opt.spp = spp;
+    opt.seed = args.seed;
+    opt.stopRequested = &g_stop;
+    if (!args.quiet)
+        opt.onProgress = [&](int done, int total) {
+            drawProgress(done, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        };
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    kettle::RenderStats stats;
+    kettle::Image img = renderer.render(opt, stats);
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+
+    if (stats.interrupted) std::fprintf(stderr, "\nkettle: interrupted: writing the %d spp accumulated so far\n", img.spp);
+    kettle::writeImage(out, img);
+    std::fprintf(stderr, "kettle: BVH %.3f s (depth %d), kernel build %.2f s, render %.2f s\n", stats.bvhSeconds,
+                 renderer.arrays().bvhDepth, stats.kernelBuildSeconds, stats.renderSeconds);
+    double secs = std::max(stats.renderSeconds, 1e-9);
+    std::fprintf(stderr, "kettle: %ssamples/s, %srays/s (%.2f rays per sample)\n", humanRate(stats.samples / secs).c_str(),
+                 humanRate(stats.rays / secs).c_str(), stats.samples ? (double)stats.rays / stats.samples : 0.0);
+    if (stats.nonfinite)
+        std::fprintf(stderr, "kettle: warning: %llu samples had NaN/Inf radiance and were dropped\n",
+                     (unsigned long long)stats.nonfinite);
+    std::fprintf(stderr, "kettle: wrote %s\n", out.c_str());
+    return stats.interrupted ? 130 : 0;
+}
+
+int runDevices() {
+    std::vector<kettle::ocl::DeviceInfo> devices = kettle::ocl::listDevices();
+    if (devices.empty()) {
+        std::cerr << "kettle: no OpenCL device found (on Debian: apt-get install pocl-opencl-icd)\n";
+        return 1;
+    }
+    for (const auto& d : devices) {
+        std::printf("[%d] %s / %s\n    %s, %s, %u compute units, %.1f GiB, fp64 %s\n", d.index, d.platformName.c_str(),
+                    d.deviceName.c_str(), d.type.c_str(), d.version.c_str(), d.computeUnits,
+                    d.globalMemory / (1024.0 * 1024.0 * 1024.0), d.fp64 ? "yes" : "no");
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"kettle: an OpenCL path tracer for glints and steam (pbrt-v4 scene subset)"};
+    app.require_subcommand(1);
+
+    RenderArgs r;
+    CLI::App* render = app.add_subcommand("render", "Render a pbrt-v4 scene file");
+    render->add_option("scene", r.scene, "Scene file (.pbrt)")->required();
+    render->add_option("--spp", r.spp, "Samples per pixel (overrides Sampler \"pixelsamples\")")->check(CLI::Range(1, 1 << 20));
+    render->add_option("--outfile,-o", r.outfile, "Output image: .exr (linear) or .png (sRGB, clamped); overrides Film \"filename\"");
+    render->add_option("--seed", r.seed, "Random seed (same seed, scene and device: same image)");
+    render->add_option("--device,-d", r.device, "OpenCL device: index from `kettle devices` or a name substring")
+        ->envname("KETTLE_DEVICE");
+    render->add_flag("--quiet,-q", r.quiet, "No progress bar");
+
+    CLI::App* devices = app.add_subcommand("devices", "List OpenCL platforms and devices");
+
+    kettle::BenchBvhArgs b;
+    CLI::App* bench = app.add_subcommand("bench-bvh", "Rays/s of the BVH kernel vs Embree rtcIntersect1 on one mesh");
+    bench->add_option("--mesh", b.meshPath, "PLY mesh (default: a generated mesh of about 2^17 triangles)");
+    bench->add_option("--resolution", b.resolution, "Primary rays: resolution x resolution")->check(CLI::Range(16, 4096));
+    bench->add_option("--threads", b.threads, "Embree threads (default: hardware threads)");
+    bench->add_option("--repeat", b.repeat, "Timed repetitions (best is reported)")->check(CLI::Range(1, 100));
+    bench->add_option("--device,-d", b.device, "OpenCL device")->envname("KETTLE_DEVICE");
+
+    CLI11_PARSE(app, argc, argv);
+    try {
+        if (render->parsed()) return runRender(r);
+        if (devices->parsed()) return runDevices();
+        if (bench->parsed()) return kettle::runBenchBvh(b);
+    } catch (const kettle::SceneError& e) {
+        std::cerr << e.what() << "\n";
+        return 1;
+    } catch (const kettle::ocl::Error& e) {
+        std::cerr << "kettle: OpenCL: " << e.what() << "\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "kettle: " << e.what() << "\n";
+        return 1;
+    }
+    return 0;
+}

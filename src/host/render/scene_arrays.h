@@ -1,0 +1,32 @@
+// The parsed scene flattened into the device's arrays (shared/types.h layouts), triangles in BVH
+// order. Pure host code, so tests can inspect exactly what a kernel will see.
+#pragma once
+
+#include "accel/bvh_builder.h"
+#include "scene/scene.h"
+#include "shared/types.h"
+
+#include <vector>
+
+namespace kettle {
+
+struct SceneArrays {
+    std::vector<dev::BvhNode> nodes;
+    std::vector<dev::Triangle> triangles;    // BVH order
+    std::vector<dev::TriangleInfo> infos;    // BVH order
+    std::vector<dev::Vertex> vertices;       // all meshes, concatenated
+    std::vector<dev::Material> materials;
+    std::vector<dev::Light> lights;
+    glm::vec3 envRadiance{0.0f};             // sum of constant infinite lights
+    uint32_t envLightIndex = ~0u;            // one entry in `lights` stands for all of them
+    int bvhDepth = 0;
+    double bvhSeconds = 0.0;
+    size_t sceneTriangles = 0;               // before the placeholder added to empty scenes
+};
+
+SceneArrays flattenScene(const Scene& scene, const BvhBuildOptions& options = {});
+
+// Triangles given directly (tests, benchmarks): positions three per triangle, no shading data.
+SceneArrays flattenTriangles(const std::vector<glm::vec3>& positions, const BvhBuildOptions& options = {});
+
+}  // namespace kettle

@@ -1,0 +1,120 @@
+// The parsed scene: what a pbrt-v4 file (our subset) describes, in world space, with pbrt-v4's
+// meanings already applied (defaults, roughness remapping, light scale). Knows nothing of OpenCL;
+// the renderer flattens it into device buffers.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace kettle {
+
+// Where something was written, for messages of the form "file:line:col: message".
+struct SourceLoc {
+    std::string file;
+    int line = 0;  // 1-based; 0 = the file as a whole
+    int col = 0;   // 1-based; 0 = the line as a whole
+
+    std::string str() const;  // "file:line:col", "file:line" or "file"
+};
+
+// Every error in the input (scene files, PLY meshes, images) is one of these. what() is the full
+// message, already prefixed with the location.
+class SceneError : public std::runtime_error {
+public:
+    SceneError(const SourceLoc& loc, const std::string& message);
+    const SourceLoc& loc() const { return loc_; }
+    const std::string& message() const { return message_; }
+
+private:
+    SourceLoc loc_;
+    std::string message_;
+};
+
+struct SceneCamera {
+    glm::mat4 cameraFromWorld{1.0f};  // pbrt's left-handed camera space: +x right, +y up, +z view
+    float fovDegrees = 90.0f;         // spans the shorter image axis (pbrt-v4)
+    float lensRadius = 0.0f;
+    float focalDistance = 1e6f;
+};
+
+struct SceneFilm {
+    int xResolution = 1280;
+    int yResolution = 720;
+    std::string filename = "pbrt.exr";  // as written; resolved against the scene directory
+};
+
+struct SceneFilter {
+    enum class Type { Box, Gaussian };
+    Type type = Type::Gaussian;  // pbrt-v4 default
+    float xRadius = 1.5f;
+    float yRadius = 1.5f;
+    float sigma = 0.5f;  // gaussian only
+};
+
+struct SceneSampler {
+    std::string type = "zsobol";  // accepted for compatibility; kettle samples independently
+    int pixelSamples = 16;
+};
+
+struct SceneIntegrator {
+    int maxDepth = 5;  // scattering events; 1 = direct lighting only, 0 = emission only
+};
+
+struct SceneMaterial {
+    enum class Type { Diffuse, Conductor };
+    Type type = Type::Diffuse;
+    std::string name;                // named material name, or "" for anonymous
+    glm::vec3 reflectance{0.5f};     // diffuse albedo
+    glm::vec3 eta{1.0f}, k{0.0f};    // conductor complex IOR in linear RGB
+    float alphaX = 0.0f;             // GGX alpha along dp/du, after remaproughness
+    float alphaY = 0.0f;             // GGX alpha along dp/dv
+};
+
+// A triangle mesh in world space. Spheres are tessellated into one.
+struct SceneMesh {
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;  // empty, or one per position (world space, unit length)
+    std::vector<glm::vec2> uvs;      // empty, or one per position
+    std::vector<uint32_t> indices;   // three per triangle, each < positions.size()
+    int material = 0;                // index into Scene::materials
+    SourceLoc loc;                   // the Shape directive that made it
+};
+
+struct SceneLight {
+    enum class Type { Point, Distant, Infinite };
+    Type type = Type::Point;
+    glm::vec3 position{0.0f};   // point: world position
+    glm::vec3 direction{0.0f};  // distant: unit vector from the scene toward the light
+    glm::vec3 emission{0.0f};   // point: intensity I; distant: radiance L (irradiance at normal
+                                // incidence); infinite: radiance L. Already multiplied by scale.
+    SourceLoc loc;
+};
+
+struct Scene {
+    std::string sourceFile;  // the main file as given
+    std::string directory;   // its directory: where relative paths resolve (pbrt-v4 rule)
+
+    SceneCamera camera;
+    SceneFilm film;
+    SceneFilter filter;
+    SceneSampler sampler;
+    SceneIntegrator integrator;
+
+    std::vector<SceneMaterial> materials;  // materials[0] is pbrt's default diffuse 0.5
+    std::vector<SceneMesh> meshes;
+    std::vector<SceneLight> lights;
+
+    size_t triangleCount() const;
+};
+
+// Parse a scene file (and everything it includes). Throws SceneError for any problem.
+Scene parseSceneFile(const std::string& path);
+// Same, from text in memory; `name` is used in messages and `directory` for relative paths.
+Scene parseSceneString(const std::string& text, const std::string& name,
+                       const std::string& directory = ".");
+
+}  // namespace kettle

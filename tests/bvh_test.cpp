@@ -1,0 +1,179 @@
+// The BVH (host builder + kernel traversal) against a brute-force loop over every triangle on the
+// device, on a closed mesh, with random rays and rays aimed exactly at vertices and edges or
+// grazing along them — where traversal bugs and leaky intersection tests show.
+#include "bench/test_mesh.h"
+#include "device_fixture.h"
+#include "render/scene_arrays.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+namespace kettle {
+namespace {
+
+struct RaySet {
+    std::vector<dev::RayRecord> rays;
+    std::vector<float> targetDistance;  // > 0: the ray is aimed at a surface point this far away
+};
+
+dev::RayRecord ray(glm::vec3 o, glm::vec3 d, float tmin = 0.0f, float tmax = INFINITY) {
+    return {{o.x, o.y, o.z, tmin}, {d.x, d.y, d.z, tmax}};
+}
+
+// Ray kinds, cycling: random rays (some with a finite [tmin, tmax]); rays from outside aimed at a
+// vertex or an edge midpoint (ties between the triangles that share them); rays grazing along an
+// edge; and rays from inside the closed tube through a vertex or an edge of the ring around them,
+// which a watertight test must never let through.
+RaySet makeRays(const IndexedMesh& mesh, int around, size_t count) {
+    std::mt19937 rng(1234);
+    std::uniform_real_distribution<float> U(0.0f, 1.0f);
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    for (auto& p : mesh.positions) { lo = glm::min(lo, p); hi = glm::max(hi, p); }
+    glm::vec3 centre = 0.5f * (lo + hi);
+    float radius = glm::length(hi - lo);
+    auto outside = [&] {  // a point on a sphere around the mesh
+        float z = 2.0f * U(rng) - 1.0f, phi = 6.2831853f * U(rng), r = std::sqrt(1.0f - z * z);
+        return centre + radius * glm::vec3(r * std::cos(phi), r * std::sin(phi), z);
+    };
+    auto vertex = [&](size_t tri, int k) { return mesh.positions[mesh.indices[3 * tri + k]]; };
+    size_t rings = mesh.positions.size() / around;
+    RaySet set;
+    for (size_t i = 0; i < count; ++i) {
+        size_t tri = std::min(mesh.triangleCount() - 1, (size_t)(U(rng) * mesh.triangleCount()));
+        int kind = (int)(i % 10);
+        if (kind < 3) {
+            glm::vec3 o = lo + (hi - lo) * glm::vec3(U(rng), U(rng), U(rng));
+            glm::vec3 d = glm::normalize(outside() - centre);
+            bool window = kind == 2;
+            set.rays.push_back(ray(o, d, window ? 0.1f : 0.0f, window ? 0.5f * radius : INFINITY));
+            set.targetDistance.push_back(0.0f);
+        } else if (kind < 5) {
+            glm::vec3 target = kind == 3 ? vertex(tri, (int)(i % 3)) : 0.5f * (vertex(tri, 0) + vertex(tri, 1));
+            glm::vec3 o = outside();
+            set.rays.push_back(ray(o, glm::normalize(target - o)));
+            set.targetDistance.push_back(0.0f);
+        } else if (kind < 6) {
+            glm::vec3 a = vertex(tri, 0), b = vertex(tri, 1);
+            glm::vec3 d = glm::normalize(b - a);
+            set.rays.push_back(ray(a - 0.3f * d, d));
+            set.targetDistance.push_back(0.0f);
+        } else {
+            size_t ring = std::min(rings - 1, (size_t)(U(rng) * rings));
+            glm::vec3 c(0.0f);  // the ring's mean: inside the tube
+            for (int j = 0; j < around; ++j) c += mesh.positions[ring * around + j];
+            c /= (float)around;
+            int j = (int)(U(rng) * around) % around;
+            glm::vec3 a = mesh.positions[ring * around + j];
+            glm::vec3 b = mesh.positions[((ring + 1) % rings) * around + j];
+            glm::vec3 target = kind < 8 ? a : 0.5f * (a + b);
+            set.rays.push_back(ray(c, glm::normalize(target - c)));
+            set.targetDistance.push_back(glm::length(target - c));
+        }
+    }
+    return set;
+}
+
+std::vector<dev::HitRecord> trace(ocl::Context& ctx, const char* kernelName, const SceneArrays& a,
+                                  const std::vector<dev::RayRecord>& rays) {
+    ocl::Buffer rb = ocl::Buffer::fromVector(ctx, rays), hb(ctx, rays.size() * sizeof(dev::HitRecord));
+    ocl::Buffer tris = ocl::Buffer::fromVector(ctx, a.triangles);
+    uint32_t n = (uint32_t)rays.size();
+    ocl::Kernel k = ctx.kernel("kernels/trace.cl", kernelName);
+    if (std::strcmp(kernelName, "trace_brute_force") == 0) {
+        uint32_t triCount = (uint32_t)a.triangles.size();
+        k.arg(0, tris).arg(1, triCount).arg(2, rb).arg(3, hb).arg(4, n);
+        k.run(rays.size());
+        return hb.readVector<dev::HitRecord>(rays.size());
+    }
+    ocl::Buffer nodes = ocl::Buffer::fromVector(ctx, a.nodes);
+    k.arg(0, nodes).arg(1, tris).arg(2, rb).arg(3, hb).arg(4, n);
+    k.run(rays.size());
+    return hb.readVector<dev::HitRecord>(rays.size());
+}
+
+int childInt(float lane) {
+    int v;
+    std::memcpy(&v, &lane, sizeof v);
+    return v;
+}
+
+}  // namespace
+
+TEST(Bvh, StructureCoversEveryTriangleOnceInsideItsBoxes) {
+    IndexedMesh mesh = makeKnotMesh(96, 24);
+    SceneArrays a = flattenTriangles(mesh.triangleSoup());
+    ASSERT_EQ(a.triangles.size(), mesh.triangleCount());
+    EXPECT_LE(a.bvhDepth, 60);
+    std::vector<int> seen(a.triangles.size(), 0);
+    auto inside = [](const dev::float4& lo, const dev::float4& hi, const dev::float4& p) {
+        return p.x >= lo.x && p.y >= lo.y && p.z >= lo.z && p.x <= hi.x && p.y <= hi.y && p.z <= hi.z;
+    };
+    for (const dev::BvhNode& n : a.nodes) {
+        for (int side = 0; side < 2; ++side) {
+            const dev::float4& lo = side ? n.rmin : n.lmin;
+            const dev::float4& hi = side ? n.rmax : n.lmax;
+            int child = childInt(lo.w), count = childInt(hi.w);
+            if (count == 0) {
+                ASSERT_GT(child, 0);
+                ASSERT_LT(child, (int)a.nodes.size());
+                continue;
+            }
+            for (int t = child; t < child + count; ++t) {
+                ASSERT_LT(t, (int)a.triangles.size());
+                seen[t]++;
+                const dev::Triangle& tri = a.triangles[t];
+                EXPECT_TRUE(inside(lo, hi, tri.v0) && inside(lo, hi, tri.v1) && inside(lo, hi, tri.v2));
+            }
+        }
+    }
+    for (size_t t = 0; t < seen.size(); ++t) EXPECT_EQ(seen[t], 1) << "triangle " << t;
+}
+
+TEST(Bvh, ClosestAndAnyHitMatchBruteForce) {
+    ocl::Context& ctx = test::deviceContext();
+    IndexedMesh mesh = makeKnotMesh(96, 24);  // 4608 triangles, closed
+    SceneArrays a = flattenTriangles(mesh.triangleSoup());
+    RaySet set = makeRays(mesh, 24, 100000);
+    std::vector<dev::HitRecord> bvh = trace(ctx, "trace_closest", a, set.rays);
+    std::vector<dev::HitRecord> any = trace(ctx, "trace_any", a, set.rays);
+    std::vector<dev::HitRecord> brute = trace(ctx, "trace_brute_force", a, set.rays);
+
+    size_t hits = 0, aimed = 0, hitMismatch = 0, tMismatch = 0, anyMismatch = 0, leaks = 0;
+    float worstTie = 0.0f;
+    for (size_t i = 0; i < set.rays.size(); ++i) {
+        bool hb = brute[i].prim != ~0u, hv = bvh[i].prim != ~0u, ha = any[i].prim != ~0u;
+        hits += hb;
+        if (hb != hv) {
+            ++hitMismatch;
+            if (hitMismatch < 6)
+                ADD_FAILURE() << "ray " << i << " kind " << i % 10 << ": brute " << brute[i].t << " bvh " << bvh[i].t
+                              << " o " << set.rays[i].origin.x << "," << set.rays[i].origin.y << "," << set.rays[i].origin.z
+                              << " d " << set.rays[i].direction.x << "," << set.rays[i].direction.y << "," << set.rays[i].direction.z;
+        }
+        // Same intersection routine on the same data: the closest distance agrees exactly unless
+        // two triangles sharing an edge or vertex are both hit there. Each then computes that
+        // distance with its own rounding, and which one wins depends on visiting order: allow a
+        // few ulps (4 ulp = 2.4e-7 relative) for those ties and count them.
+        else if (hb && bvh[i].t != brute[i].t) {
+            float rel = std::abs(bvh[i].t - brute[i].t) / brute[i].t;
+            worstTie = std::max(worstTie, rel);
+            if (rel > 2.4e-7f) ++tMismatch;
+        }
+        if (ha != hb) ++anyMismatch;
+        if (set.targetDistance[i] > 0.0f) {
+            ++aimed;
+            // From inside a closed mesh through a vertex or edge: it must hit at or before it.
+            if (!hv || bvh[i].t > set.targetDistance[i] * (1.0f + 1e-5f)) ++leaks;
+        }
+    }
+    EXPECT_EQ(hitMismatch, 0u);
+    EXPECT_EQ(tMismatch, 0u) << "worst relative difference " << worstTie;
+    EXPECT_EQ(anyMismatch, 0u);
+    EXPECT_EQ(leaks, 0u) << "of " << aimed << " rays aimed at vertices and edges";
+    EXPECT_GT(hits, set.rays.size() / 3) << "the ray set should mostly hit the mesh";
+}
+
+}  // namespace kettle
