@@ -6,30 +6,27 @@
 
 #include "shared/types.h"
 
-// Per-ray shear: rows that map (v - origin) to the sheared frame. Computed once per ray.
+// Per-ray shear, computed once per ray: the axis kz where |d| is largest becomes z, and
+// permute() moves a vector's (kx, ky, kz) components into (x, y, z) with two vector selects.
+// Woop et al. also swap kx and ky when d[kz] < 0 to keep the winding; with two-sided tests
+// (hit when U, V, W share a sign, either sign) that swap only flips every sign, so it is left out.
 typedef struct {
     float3 origin;
-    float3 row_x, row_y, row_z;  // Ax = dot(row_x, A) = A[kx] - Sx A[kz], ..., Az = Sz A[kz]
+    float3 shear;  // (Sx, Sy, Sz)
+    int kz;
 } RayShear;
+
+inline float3 ray_shear_permute(int kz, float3 v) {
+    return kz == 0 ? v.yzx : (kz == 1 ? v.zxy : v);
+}
 
 inline RayShear ray_shear_make(float3 o, float3 d) {
     float3 ad = fabs(d);
-    int kz = (ad.x > ad.y) ? ((ad.x > ad.z) ? 0 : 2) : ((ad.y > ad.z) ? 1 : 2);
-    int kx = kz == 2 ? 0 : kz + 1;
-    int ky = kx == 2 ? 0 : kx + 1;
-    float dz = kz == 0 ? d.x : (kz == 1 ? d.y : d.z);
-    if (dz < 0.0f) { int tmp = kx; kx = ky; ky = tmp; }  // keep the winding of the edge tests
-    float dx = kx == 0 ? d.x : (kx == 1 ? d.y : d.z);
-    float dy = ky == 0 ? d.x : (ky == 1 ? d.y : d.z);
-    float sx = dx / dz, sy = dy / dz, sz = 1.0f / dz;
-    float3 ex = (float3)(kx == 0, kx == 1, kx == 2);
-    float3 ey = (float3)(ky == 0, ky == 1, ky == 2);
-    float3 ez = (float3)(kz == 0, kz == 1, kz == 2);
     RayShear s;
+    s.kz = (ad.x > ad.y) ? ((ad.x > ad.z) ? 0 : 2) : ((ad.y > ad.z) ? 1 : 2);
+    float3 pd = ray_shear_permute(s.kz, d);
+    s.shear = (float3)(pd.x / pd.z, pd.y / pd.z, 1.0f / pd.z);
     s.origin = o;
-    s.row_x = ex - sx * ez;
-    s.row_y = ey - sy * ez;
-    s.row_z = sz * ez;
     return s;
 }
 
@@ -38,12 +35,13 @@ inline bool triangle_intersect(const RayShear* s, float tmin, float* tmax, float
                                float3 p2, float* out_b1, float* out_b2) {
 #pragma OPENCL FP_CONTRACT OFF
     // No fused multiply-add here: the edge functions must be exact negatives of each other for
-    // the two triangles that share an edge.
-    float3 a = p0 - s->origin, b = p1 - s->origin, c = p2 - s->origin;
-    // Exact shear: each row has one 1 and one -S entry (or a single S), zeros add exactly.
-    float ax = dot(s->row_x, a), ay = dot(s->row_y, a);
-    float bx = dot(s->row_x, b), by = dot(s->row_y, b);
-    float cx = dot(s->row_x, c), cy = dot(s->row_y, c);
+    // the two triangles that share an edge, and the sheared vertices the same for both.
+    float3 a = ray_shear_permute(s->kz, p0 - s->origin);
+    float3 b = ray_shear_permute(s->kz, p1 - s->origin);
+    float3 c = ray_shear_permute(s->kz, p2 - s->origin);
+    float ax = a.x - s->shear.x * a.z, ay = a.y - s->shear.y * a.z;
+    float bx = b.x - s->shear.x * b.z, by = b.y - s->shear.y * b.z;
+    float cx = c.x - s->shear.x * c.z, cy = c.y - s->shear.y * c.z;
     float u = cx * by - cy * bx;
     float v = ax * cy - ay * cx;
     float w = bx * ay - by * ax;
@@ -58,7 +56,7 @@ inline bool triangle_intersect(const RayShear* s, float tmin, float* tmax, float
     if ((u < 0.0f || v < 0.0f || w < 0.0f) && (u > 0.0f || v > 0.0f || w > 0.0f)) return false;
     float det = u + v + w;
     if (det == 0.0f) return false;
-    float az = dot(s->row_z, a), bz = dot(s->row_z, b), cz = dot(s->row_z, c);
+    float az = s->shear.z * a.z, bz = s->shear.z * b.z, cz = s->shear.z * c.z;
     float t_scaled = u * az + v * bz + w * cz;
     // Compare t against the interval without dividing (sign of det decides the direction).
     if (det > 0.0f) {

@@ -47,6 +47,7 @@ struct RenderArgs {
     uint32_t seed = 0;
     std::string device;
     bool quiet = false;
+    bool variance = false;
 };
 
 int runRender(const RenderArgs& args) {
@@ -82,7 +83,7 @@ int runRender(const RenderArgs& args) {
     std::signal(SIGTERM, SIG_DFL);
 
     if (stats.interrupted) std::fprintf(stderr, "\nkettle: interrupted: writing the %d spp accumulated so far\n", img.spp);
-    kettle::writeImage(out, img);
+    kettle::writeImage(out, img, args.variance);
     std::fprintf(stderr, "kettle: BVH %.3f s (depth %d), kernel build %.2f s, render %.2f s\n", stats.bvhSeconds,
                  renderer.arrays().bvhDepth, stats.kernelBuildSeconds, stats.renderSeconds);
     double secs = std::max(stats.renderSeconds, 1e-9);
@@ -124,6 +125,7 @@ int main(int argc, char** argv) {
     render->add_option("--device,-d", r.device, "OpenCL device: index from `kettle devices` or a name substring")
         ->envname("KETTLE_DEVICE");
     render->add_flag("--quiet,-q", r.quiet, "No progress bar");
+    render->add_flag("--variance", r.variance, "EXR only: add channels variance.R/G/B (variance of each pixel estimate)");
 
     CLI::App* devices = app.add_subcommand("devices", "List OpenCL platforms and devices");
 

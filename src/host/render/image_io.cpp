@@ -24,21 +24,33 @@ float srgbEncode(float linear) {
 
 }  // namespace
 
-void writeImage(const std::string& path, const Image& img) {
+void writeImage(const std::string& path, const Image& img, bool withVariance) {
     std::string ext = extensionOf(path);
     if (ext != "exr" && ext != "png")
         throw std::runtime_error(path + ": unsupported output format \"." + ext + "\" (use .exr or .png)");
     auto out = OIIO::ImageOutput::create(path);
     if (!out) throw std::runtime_error(path + ": cannot create image writer: " + OIIO::geterror());
     bool exr = ext == "exr";
-    OIIO::ImageSpec spec(img.width, img.height, 3, exr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+    bool variance = exr && withVariance && img.varianceRgb.size() == img.rgb.size();
+    OIIO::ImageSpec spec(img.width, img.height, variance ? 6 : 3, exr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+    if (variance) spec.channelnames = {"R", "G", "B", "variance.R", "variance.G", "variance.B"};
     spec.attribute("kettle:spp", img.spp);
     spec.attribute("Software", "kettle");
     if (exr) spec.attribute("compression", "zip");
     if (!out->open(path, spec)) throw std::runtime_error(path + ": cannot open for writing: " + out->geterror());
     bool ok;
     if (exr) {
-        ok = out->write_image(OIIO::TypeDesc::FLOAT, img.rgb.data());
+        if (variance) {
+            std::vector<float> all(img.rgb.size() * 2);
+            for (size_t p = 0; p < img.rgb.size() / 3; ++p)
+                for (int c = 0; c < 3; ++c) {
+                    all[6 * p + c] = img.rgb[3 * p + c];
+                    all[6 * p + 3 + c] = img.varianceRgb[3 * p + c];
+                }
+            ok = out->write_image(OIIO::TypeDesc::FLOAT, all.data());
+        } else {
+            ok = out->write_image(OIIO::TypeDesc::FLOAT, img.rgb.data());
+        }
     } else {
         std::vector<unsigned char> bytes(img.rgb.size());
         for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = (unsigned char)std::lround(srgbEncode(img.rgb[i]) * 255.0f);
@@ -60,9 +72,16 @@ Image readImageRgb(const std::string& path) {
     std::vector<float> all((size_t)spec.width * spec.height * spec.nchannels);
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
         throw std::runtime_error(path + ": reading failed: " + in->geterror());
-    img.rgb.resize((size_t)spec.width * spec.height * 3);
-    for (size_t p = 0; p < (size_t)spec.width * spec.height; ++p)
+    size_t pixels = (size_t)spec.width * spec.height;
+    img.rgb.resize(pixels * 3);
+    for (size_t p = 0; p < pixels; ++p)
         for (int c = 0; c < 3; ++c) img.rgb[3 * p + c] = all[p * spec.nchannels + c];
+    int var = spec.channelindex("variance.R");
+    if (var >= 0 && spec.channelindex("variance.B") == var + 2) {
+        img.varianceRgb.resize(pixels * 3);
+        for (size_t p = 0; p < pixels; ++p)
+            for (int c = 0; c < 3; ++c) img.varianceRgb[3 * p + c] = all[p * spec.nchannels + var + c];
+    }
     return img;
 }
 

@@ -1,5 +1,6 @@
-// Writes rendered images: .exr as linear float RGB (with the spp in the metadata), .png as
-// sRGB-encoded 8-bit after clamping (the tonemap "clamp"). Reading EXRs back for tests.
+// Writes rendered images: .exr as linear float RGB (with the spp in the metadata, and optionally
+// the variance of each pixel estimate as channels variance.R/G/B), .png as sRGB-encoded 8-bit
+// after clamping (the tonemap "clamp"). Reads EXRs back, with their variance channels if any.
 #pragma once
 
 #include "render/renderer.h"
@@ -9,7 +10,7 @@
 namespace kettle {
 
 // Throws std::runtime_error naming the file on failure or an unknown extension.
-void writeImage(const std::string& path, const Image& img);
+void writeImage(const std::string& path, const Image& img, bool withVariance = false);
 Image readImageRgb(const std::string& path);
 
 }  // namespace kettle
