@@ -17,10 +17,12 @@ typedef struct {
 
 // Slab test against [tmin, tmax]; returns the entry distance or INFINITY. The exit distance is
 // widened by 1 + 2 gamma(3) (pbrt's bound) so rounding never culls a box the ray grazes.
-// org_scaled = org * inv_dir, so each slab distance is one multiply-add.
-inline float bvh_box_entry(float3 lo, float3 hi, float3 org_scaled, float3 inv_dir, float tmin, float tmax) {
-    float3 t0 = lo * inv_dir - org_scaled;
-    float3 t1 = hi * inv_dir - org_scaled;
+// (lo - org) * inv_dir, not lo * inv_dir - org * inv_dir: the latter saves a subtraction but
+// rounds differently for the two planes of a flat (zero-thickness) box and culls rays that cross
+// it (measured: 0.02% of the vertex-aimed rays in Bvh.ClosestAndAnyHitMatchBruteForce).
+inline float bvh_box_entry(float3 lo, float3 hi, float3 org, float3 inv_dir, float tmin, float tmax) {
+    float3 t0 = (lo - org) * inv_dir;
+    float3 t1 = (hi - org) * inv_dir;
     float3 tn = fmin(t0, t1), tf = fmax(t0, t1);  // fmin/fmax drop the NaN of 0 * inf
     float enter = fmax(fmax(tn.x, tn.y), fmax(tn.z, tmin));
     float exit = fmin(fmin(tf.x, tf.y), tf.z) * 1.00000036f;
@@ -46,15 +48,14 @@ inline Hit bvh_traverse(__global const BvhNode* nodes, __global const Triangle* 
     hit.b1 = hit.b2 = 0.0f;
     RayShear shear = ray_shear_make(org, dir);
     float3 inv_dir = bvh_safe_inverse(dir);
-    float3 org_scaled = org * inv_dir;
 
     int stack[BVH_STACK_SIZE];
     int sp = 0;
     int node = 0;
     for (;;) {
         BvhNode n = nodes[node];
-        float tl = bvh_box_entry(n.lmin.xyz, n.lmax.xyz, org_scaled, inv_dir, tmin, hit.t);
-        float tr = bvh_box_entry(n.rmin.xyz, n.rmax.xyz, org_scaled, inv_dir, tmin, hit.t);
+        float tl = bvh_box_entry(n.lmin.xyz, n.lmax.xyz, org, inv_dir, tmin, hit.t);
+        float tr = bvh_box_entry(n.rmin.xyz, n.rmax.xyz, org, inv_dir, tmin, hit.t);
         int child_l = as_int(n.lmin.w), count_l = as_int(n.lmax.w);
         int child_r = as_int(n.rmin.w), count_r = as_int(n.rmax.w);
 
