@@ -94,31 +94,29 @@ std::vector<dev::HitRecord> trace(ocl::Context& ctx, const char* kernelName, con
     return hb.readVector<dev::HitRecord>(rays.size());
 }
 
-int childInt(float lane) {
-    int v;
-    std::memcpy(&v, &lane, sizeof v);
-    return v;
-}
-
 }  // namespace
 
 TEST(Bvh, StructureCoversEveryTriangleOnceInsideItsBoxes) {
     IndexedMesh mesh = makeKnotMesh(96, 24);
     SceneArrays a = flattenTriangles(mesh.triangleSoup());
     ASSERT_EQ(a.triangles.size(), mesh.triangleCount());
-    EXPECT_LE(a.bvhDepth, 60);
+    EXPECT_LE(a.bvhDepth, 40);
     std::vector<int> seen(a.triangles.size(), 0);
     auto inside = [](const dev::float4& lo, const dev::float4& hi, const dev::float4& p) {
         return p.x >= lo.x && p.y >= lo.y && p.z >= lo.z && p.x <= hi.x && p.y <= hi.y && p.z <= hi.z;
     };
+    auto lane = [](const dev::float4& v, int k) { return (&v.x)[k]; };
+    std::vector<int> parents(a.nodes.size(), 0);
     for (const dev::BvhNode& n : a.nodes) {
-        for (int side = 0; side < 2; ++side) {
-            const dev::float4& lo = side ? n.rmin : n.lmin;
-            const dev::float4& hi = side ? n.rmax : n.lmax;
-            int child = childInt(lo.w), count = childInt(hi.w);
+        for (int k = 0; k < BVH_WIDTH; ++k) {
+            int child = (&n.child.x)[k], count = (&n.count.x)[k];
+            if (child < 0) continue;  // empty lane
+            dev::float4 lo{lane(n.lo_x, k), lane(n.lo_y, k), lane(n.lo_z, k), 0};
+            dev::float4 hi{lane(n.hi_x, k), lane(n.hi_y, k), lane(n.hi_z, k), 0};
             if (count == 0) {
                 ASSERT_GT(child, 0);
                 ASSERT_LT(child, (int)a.nodes.size());
+                parents[child]++;
                 continue;
             }
             for (int t = child; t < child + count; ++t) {
@@ -129,6 +127,7 @@ TEST(Bvh, StructureCoversEveryTriangleOnceInsideItsBoxes) {
             }
         }
     }
+    for (size_t i = 1; i < parents.size(); ++i) EXPECT_EQ(parents[i], 1) << "node " << i;
     for (size_t t = 0; t < seen.size(); ++t) EXPECT_EQ(seen[t], 1) << "triangle " << t;
 }
 

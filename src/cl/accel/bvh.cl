@@ -1,13 +1,15 @@
-// BVH traversal over BvhNode (two children, both boxes in the parent). Closest hit and any hit.
-// A private stack; leaves are intersected as soon as their parent box test passes, and the nearer
-// inner child is visited first.
+// BVH traversal over BvhNode (four children, their boxes tested together in float4 lanes).
+// Closest hit and any hit. Leaves are intersected as soon as their parent's box test passes;
+// inner children are visited nearest first, the others go on a private stack with their entry
+// distance, so a popped node farther than the closest hit so far is skipped unread.
 #ifndef KETTLE_ACCEL_BVH_CL
 #define KETTLE_ACCEL_BVH_CL
 
 #include "shared/types.h"
 #include "accel/triangle.cl"
 
-#define BVH_STACK_SIZE 64
+// Holds 3 entries per level: the host keeps the tree depth within BVH_MAX_DEPTH.
+#define BVH_STACK_SIZE 128
 
 typedef struct {
     float t;
@@ -15,19 +17,21 @@ typedef struct {
     float b1, b2;
 } Hit;
 
-// Slab test against [tmin, tmax]; returns the entry distance or INFINITY. The exit distance is
-// widened by 1 + 2 gamma(3) (pbrt's bound) so rounding never culls a box the ray grazes.
-// (lo - org) * inv_dir, not lo * inv_dir - org * inv_dir: the latter saves a subtraction but
-// rounds differently for the two planes of a flat (zero-thickness) box and culls rays that cross
-// it (measured: 0.02% of the vertex-aimed rays in Bvh.ClosestAndAnyHitMatchBruteForce).
-inline float bvh_box_entry(float3 lo, float3 hi, float3 org, float3 inv_dir, float tmin, float tmax) {
-    float3 t0 = (lo - org) * inv_dir;
-    float3 t1 = (hi - org) * inv_dir;
-    float3 tn = fmin(t0, t1), tf = fmax(t0, t1);  // fmin/fmax drop the NaN of 0 * inf
-    float enter = fmax(fmax(tn.x, tn.y), fmax(tn.z, tmin));
-    float exit = fmin(fmin(tf.x, tf.y), tf.z) * 1.00000036f;
-    exit = fmin(exit, tmax);
-    return enter <= exit ? enter : INFINITY;
+// Slab tests against [tmin, tmax] for the four children; lanes with entry <= exit are hit. The
+// exit distance is widened by 1 + 2 gamma(3) (pbrt's bound) so rounding never culls a box the ray
+// grazes. (lo - org) * inv_dir, not lo * inv_dir - org * inv_dir: the latter saves a subtraction
+// but rounds the two planes of a flat box differently and culled rays crossing it (measured in
+// Bvh.ClosestAndAnyHitMatchBruteForce). fmin/fmax drop the NaN of a 0 * inf.
+inline int4 bvh_node_entry(__global const BvhNode* n, float3 org, float3 inv_dir, float tmin,
+                           float tmax, float4* entry) {
+    float4 t0x = (n->lo_x - org.x) * inv_dir.x, t1x = (n->hi_x - org.x) * inv_dir.x;
+    float4 t0y = (n->lo_y - org.y) * inv_dir.y, t1y = (n->hi_y - org.y) * inv_dir.y;
+    float4 t0z = (n->lo_z - org.z) * inv_dir.z, t1z = (n->hi_z - org.z) * inv_dir.z;
+    float4 enter = fmax(fmax(fmin(t0x, t1x), fmin(t0y, t1y)), fmax(fmin(t0z, t1z), (float4)(tmin)));
+    float4 exit = fmin(fmin(fmax(t0x, t1x), fmax(t0y, t1y)), fmax(t0z, t1z)) * 1.00000036f;
+    exit = fmin(exit, (float4)(tmax));
+    *entry = enter;
+    return (enter <= exit) & (n->child >= 0);
 }
 
 // 1/d with zero components replaced by a huge finite value of the same sign: a ray lying exactly
@@ -37,6 +41,19 @@ inline float3 bvh_safe_inverse(float3 d) {
     float3 tiny = copysign((float3)(1e-30f), d);
     float3 safe = select(d, tiny, isequal(d, (float3)(0.0f)));
     return (float3)(1.0f) / safe;
+}
+
+inline bool bvh_leaf_intersect(__global const Triangle* tris, const RayShear* shear, int first,
+                               int count, float tmin, Hit* hit) {
+    bool found = false;
+    for (int i = first; i < first + count; ++i) {
+        Triangle tri = tris[i];
+        if (triangle_intersect(shear, tmin, &hit->t, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz, &hit->b1, &hit->b2)) {
+            hit->prim = (uint)i;
+            found = true;
+        }
+    }
+    return found;
 }
 
 // any_hit: stop at the first hit in [tmin, tmax) (shadow rays).
@@ -49,56 +66,51 @@ inline Hit bvh_traverse(__global const BvhNode* nodes, __global const Triangle* 
     RayShear shear = ray_shear_make(org, dir);
     float3 inv_dir = bvh_safe_inverse(dir);
 
-    int stack[BVH_STACK_SIZE];
+    int stack_node[BVH_STACK_SIZE];
+    float stack_t[BVH_STACK_SIZE];
     int sp = 0;
     int node = 0;
     for (;;) {
-        BvhNode n = nodes[node];
-        float tl = bvh_box_entry(n.lmin.xyz, n.lmax.xyz, org, inv_dir, tmin, hit.t);
-        float tr = bvh_box_entry(n.rmin.xyz, n.rmax.xyz, org, inv_dir, tmin, hit.t);
-        int child_l = as_int(n.lmin.w), count_l = as_int(n.lmax.w);
-        int child_r = as_int(n.rmin.w), count_r = as_int(n.rmax.w);
+        __global const BvhNode* n = &nodes[node];
+        float4 entry;
+        int4 hitmask = bvh_node_entry(n, org, inv_dir, tmin, hit.t, &entry);
+        int4 child = n->child, count = n->count;
 
         // Leaves first: intersect them now, they are then done.
-        if (count_l > 0 && tl != INFINITY) {
-            for (int i = child_l; i < child_l + count_l; ++i) {
-                Triangle tri = tris[i];
-                if (triangle_intersect(&shear, tmin, &hit.t, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz,
-                                       &hit.b1, &hit.b2)) {
-                    hit.prim = (uint)i;
-                    if (any_hit) return hit;
-                }
+        int4 leaves = hitmask & (count > 0);
+        if (any(leaves)) {
+            if (leaves.x && bvh_leaf_intersect(tris, &shear, child.x, count.x, tmin, &hit) && any_hit) return hit;
+            if (leaves.y && bvh_leaf_intersect(tris, &shear, child.y, count.y, tmin, &hit) && any_hit) return hit;
+            if (leaves.z && bvh_leaf_intersect(tris, &shear, child.z, count.z, tmin, &hit) && any_hit) return hit;
+            if (leaves.w && bvh_leaf_intersect(tris, &shear, child.w, count.w, tmin, &hit) && any_hit) return hit;
+        }
+        // Inner children still nearer than the closest hit, nearest first.
+        int4 inner = hitmask & (count == 0) & (entry <= (float4)(hit.t));
+        float4 t = select((float4)(INFINITY), entry, inner);
+        int next = -1;
+        float next_t = INFINITY;
+        // Push the farther ones (farthest first, so they pop nearest first).
+        for (int k = 0; k < BVH_WIDTH; ++k) {
+            float tk = k == 0 ? t.x : (k == 1 ? t.y : (k == 2 ? t.z : t.w));
+            if (tk == INFINITY) continue;
+            int ck = k == 0 ? child.x : (k == 1 ? child.y : (k == 2 ? child.z : child.w));
+            if (tk < next_t) {
+                if (next >= 0 && sp < BVH_STACK_SIZE) { stack_node[sp] = next; stack_t[sp] = next_t; ++sp; }
+                next = ck;
+                next_t = tk;
+            } else if (sp < BVH_STACK_SIZE) {
+                stack_node[sp] = ck; stack_t[sp] = tk; ++sp;
             }
-            tl = INFINITY;
         }
-        if (count_r > 0 && tr != INFINITY) {
-            for (int i = child_r; i < child_r + count_r; ++i) {
-                Triangle tri = tris[i];
-                if (triangle_intersect(&shear, tmin, &hit.t, tri.v0.xyz, tri.v1.xyz, tri.v2.xyz,
-                                       &hit.b1, &hit.b2)) {
-                    hit.prim = (uint)i;
-                    if (any_hit) return hit;
-                }
-            }
-            tr = INFINITY;
+        if (next >= 0) {
+            node = next;
+            continue;
         }
-        // A closer hit found above may rule out the remaining box.
-        if (tl > hit.t) tl = INFINITY;
-        if (tr > hit.t) tr = INFINITY;
-
-        if (tl != INFINITY && tr != INFINITY) {
-            int near_child = tl <= tr ? child_l : child_r;
-            int far_child = tl <= tr ? child_r : child_l;
-            if (sp < BVH_STACK_SIZE) stack[sp++] = far_child;  // host caps depth below the size
-            node = near_child;
-        } else if (tl != INFINITY) {
-            node = child_l;
-        } else if (tr != INFINITY) {
-            node = child_r;
-        } else {
-            if (sp == 0) break;
-            node = stack[--sp];
-        }
+        // Pop, skipping nodes that start beyond the closest hit found since they were pushed.
+        while (sp > 0 && stack_t[sp - 1] > hit.t) --sp;
+        if (sp == 0) break;
+        --sp;
+        node = stack_node[sp];
     }
     return hit;
 }

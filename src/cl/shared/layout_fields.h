@@ -4,7 +4,8 @@
 #define KETTLE_SHARED_LAYOUT_FIELDS_H
 
 #define KETTLE_LAYOUT_FIELDS(SIZE, OFFSET)                                                       \
-    SIZE(BvhNode) OFFSET(BvhNode, lmax) OFFSET(BvhNode, rmin) OFFSET(BvhNode, rmax)              \
+    SIZE(BvhNode) OFFSET(BvhNode, hi_x) OFFSET(BvhNode, lo_z) OFFSET(BvhNode, child)              \
+    OFFSET(BvhNode, count)                                                                       \
     SIZE(Triangle) OFFSET(Triangle, v1) OFFSET(Triangle, v2)                                     \
     SIZE(TriangleInfo) OFFSET(TriangleInfo, i1) OFFSET(TriangleInfo, material)                   \
     SIZE(Vertex) OFFSET(Vertex, uv)                                                              \

@@ -11,13 +11,17 @@
 namespace kettle::dev {
 #endif
 
-// Two-child BVH node holding both children's boxes (Aila-Laine layout, 64 bytes).
-// The .w lanes carry integers (as_int on the device): lmin.w/rmin.w = child, lmax.w/rmax.w =
-// count. count == 0: child is an inner node index. count > 0: child is the first of `count`
-// triangles in BVH order.
+// Four-child BVH node: the children's boxes in SoA lanes, so one float4 operation tests all four
+// (explicit vectors are what PoCL turns into SIMD; a GPU runs them as four scalar lanes).
+// Lane i: child[i] >= 0 and count[i] == 0: inner node index; count[i] > 0: the first of
+// count[i] triangles in BVH order; child[i] < 0: empty slot. 128 bytes.
+#define BVH_WIDTH 4
 typedef struct {
-    float4 lmin, lmax;
-    float4 rmin, rmax;
+    float4 lo_x, hi_x;
+    float4 lo_y, hi_y;
+    float4 lo_z, hi_z;
+    int4 child;
+    int4 count;
 } BvhNode;
 
 // Triangle vertices in world space, in BVH order, for intersection only (48 bytes).

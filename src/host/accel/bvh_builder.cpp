@@ -1,7 +1,6 @@
 #include "accel/bvh_builder.h"
 
 #include <algorithm>
-#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -70,57 +69,73 @@ public:
         Bvh bvh;
         bvh.depth = maxDepth_;
         bvh.order = refs_;
-        const BuildNode& root = nodes_[0];
-        if (root.left < 0) {
-            // A single leaf: the device root must be an inner node, so both children are that
-            // leaf (the second visit finds nothing closer; only tiny scenes pay for it).
-            dev::BvhNode n;
-            setChild(n.lmin, n.lmax, root);
-            setChild(n.rmin, n.rmax, root);
-            bvh.nodes.push_back(n);
-            return bvh;
-        }
-        std::vector<int> flatIndex(nodes_.size(), -1);
-        // Depth-first, left child right after its parent for locality.
-        std::vector<int> stack{0};
-        std::vector<int> orderOfInner;
-        while (!stack.empty()) {
-            int i = stack.back();
-            stack.pop_back();
-            flatIndex[i] = (int)orderOfInner.size();
-            orderOfInner.push_back(i);
-            const BuildNode& b = nodes_[i];
-            if (nodes_[b.right].left >= 0) stack.push_back(b.right);
-            if (nodes_[b.left].left >= 0) stack.push_back(b.left);
-        }
-        bvh.nodes.resize(orderOfInner.size());
-        double rootArea = std::max(root.box.area(), 1e-30f);
-        double cost = 0.0;
-        for (size_t k = 0; k < orderOfInner.size(); ++k) {
-            const BuildNode& b = nodes_[orderOfInner[k]];
-            dev::BvhNode& n = bvh.nodes[k];
-            setChild(n.lmin, n.lmax, nodes_[b.left], flatIndex[b.left]);
-            setChild(n.rmin, n.rmax, nodes_[b.right], flatIndex[b.right]);
-            cost += opt_.traversalCost * b.box.area() / rootArea;
-            for (int c : {b.left, b.right})
-                if (nodes_[c].left < 0) cost += nodes_[c].count * nodes_[c].box.area() / rootArea;
-        }
-        bvh.sahCost = cost;
+        float rootArea = std::max(nodes_[0].box.area(), 1e-30f);
+        // The root is always an inner node on the device; a single-leaf tree becomes its one lane.
+        std::vector<int> rootChildren = nodes_[0].left < 0 ? std::vector<int>{0} : openChildren(0);
+        bvh.nodes.emplace_back();
+        fill(bvh, 0, rootChildren, rootArea);
         return bvh;
     }
 
 private:
-    static void putInt(float& lane, int32_t v) { std::memcpy(&lane, &v, sizeof(v)); }
+    // The (up to 4) children a 4-wide node gets from binary node `i`: start with its two, then
+    // keep replacing the inner one with the largest surface area by its own two children.
+    std::vector<int> openChildren(int i) const {
+        std::vector<int> c{nodes_[i].left, nodes_[i].right};
+        while (c.size() < (size_t)BVH_WIDTH) {
+            int best = -1;
+            float bestArea = -1.0f;
+            for (size_t k = 0; k < c.size(); ++k)
+                if (nodes_[c[k]].left >= 0 && nodes_[c[k]].box.area() > bestArea) {
+                    bestArea = nodes_[c[k]].box.area();
+                    best = (int)k;
+                }
+            if (best < 0) break;
+            int opened = c[best];
+            c[best] = nodes_[opened].left;
+            c.push_back(nodes_[opened].right);
+        }
+        return c;
+    }
 
-    // Writes a child's box, and in the .w lanes: leaf -> (first, count); inner -> (index, 0).
-    static void setChild(dev::float4& lo, dev::float4& hi, const BuildNode& c, int flatIndex = -1) {
-        Box b = c.box;
-        if (b.empty()) b.lo = b.hi = glm::vec3(0.0f);
-        lo = {b.lo.x, b.lo.y, b.lo.z, 0.0f};
-        hi = {b.hi.x, b.hi.y, b.hi.z, 0.0f};
-        bool leaf = c.left < 0;
-        putInt(lo.w, leaf ? c.first : flatIndex);
-        putInt(hi.w, leaf ? std::max(c.count, 1) : 0);
+    // Writes the 4-wide node at `index`, whose lanes are the binary nodes `children`, and
+    // everything below it, depth-first. Adds its share to the SAH cost.
+    void fill(Bvh& bvh, int index, const std::vector<int>& children, float rootArea) const {
+        dev::BvhNode n;
+        float* lo[3] = {&n.lo_x.x, &n.lo_y.x, &n.lo_z.x};
+        float* hi[3] = {&n.hi_x.x, &n.hi_y.x, &n.hi_z.x};
+        int32_t* child = &n.child.x;
+        int32_t* count = &n.count.x;
+        for (int k = 0; k < BVH_WIDTH; ++k) {
+            child[k] = -1;  // empty lane: the traversal masks it out
+            count[k] = 0;
+            for (int a = 0; a < 3; ++a) lo[a][k] = hi[a][k] = 0.0f;
+        }
+        std::vector<int> innerLanes;
+        Box box;
+        for (size_t k = 0; k < children.size(); ++k) {
+            const BuildNode& c = nodes_[children[k]];
+            box.grow(c.box);
+            for (int a = 0; a < 3; ++a) {
+                lo[a][k] = c.box.empty() ? 0.0f : c.box.lo[a];
+                hi[a][k] = c.box.empty() ? 0.0f : c.box.hi[a];
+            }
+            if (c.left < 0) {
+                child[k] = c.first;
+                count[k] = std::max(c.count, 1);
+                bvh.sahCost += c.count * c.box.area() / rootArea;
+            } else {
+                innerLanes.push_back((int)k);
+            }
+        }
+        // One visit of this node tests all its boxes at once.
+        bvh.sahCost += opt_.traversalCost * box.area() / rootArea;
+        for (int k : innerLanes) {
+            child[k] = (int)bvh.nodes.size();
+            bvh.nodes.emplace_back();
+        }
+        bvh.nodes[index] = n;
+        for (int k : innerLanes) fill(bvh, child[k], openChildren(children[k]), rootArea);
     }
 
     // Partitions refs_[first, first+count) by the best SAH plane; returns the first index of the

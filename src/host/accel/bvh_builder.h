@@ -1,5 +1,6 @@
-// Host BVH builder: binned SAH over triangle bounds, flattened to the device's two-child layout
-// (shared/types.h BvhNode: each node holds both children's boxes, leaves are triangle ranges).
+// Host BVH builder: a binary tree by binned SAH over triangle bounds, collapsed into the device's
+// four-child layout (shared/types.h BvhNode: each node holds its children's boxes in SoA lanes,
+// leaves are triangle ranges), by repeatedly opening the child with the largest surface area.
 #pragma once
 
 #include "shared/types.h"
@@ -15,14 +16,15 @@ struct BvhBuildOptions {
     int maxLeafSize = 4;      // a range larger than this is always split
     int binCount = 32;        // SAH bins per axis
     float traversalCost = 1.0f;  // relative to one triangle test
-    int maxDepth = 60;        // keeps the device traversal stack (64) from overflowing
+    int maxDepth = 40;        // binary depth; the device stack holds 3 * 40 < 128 entries
 };
 
 struct Bvh {
     std::vector<dev::BvhNode> nodes;  // nodes[0] is the root
     std::vector<uint32_t> order;      // order[i] = input triangle at BVH position i
-    int depth = 0;                    // deepest leaf
-    double sahCost = 0.0;             // SAH cost of the tree, relative to the root box
+    int depth = 0;                    // deepest leaf of the binary tree (>= the 4-wide depth)
+    double sahCost = 0.0;             // SAH cost of the 4-wide tree relative to the root box:
+                                      // node visits + triangle tests of a random ray
 };
 
 // positions: three vertices per triangle (triangle i = positions[3i .. 3i+2]). Degenerate and

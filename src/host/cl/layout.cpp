@@ -11,7 +11,7 @@ using namespace kettle::dev;
 #define KETTLE_ASSERT_SIZE(T) static_assert(sizeof(T) % 16 == 0, #T " must be a multiple of 16 bytes");
 #define KETTLE_ASSERT_NONE(T, m)
 KETTLE_LAYOUT_FIELDS(KETTLE_ASSERT_SIZE, KETTLE_ASSERT_NONE)
-static_assert(sizeof(BvhNode) == 64, "BvhNode is the 64-byte two-child layout");
+static_assert(sizeof(BvhNode) == 128, "BvhNode is the 128-byte four-child layout");
 static_assert(sizeof(Triangle) == 48 && sizeof(TriangleInfo) == 16 && sizeof(Vertex) == 32);
 static_assert(sizeof(Material) == 64 && sizeof(Light) == 48);
 static_assert(offsetof(RenderParams, filter_cdf_x) == 144, "RenderParams scalars moved");
