@@ -8,7 +8,8 @@
 #include "integrator/film.cl"
 
 // accum[pixel]    = (sum w L.rgb, sum w)
-// accum_sq[pixel] = (sum (w L.rgb)^2, sample count)
+// accum_sq[pixel] = (M2 of w L.rgb, sample count): Welford's running sum of squared deviations,
+//                   which keeps the variance of low-variance pixels from cancelling to noise
 // counters[0]: samples whose radiance was NaN or Inf (dropped, reported by the host)
 // counters[1]: rays traced
 __kernel void render_megakernel(__global const RenderParams* params, __global const BvhNode* nodes,
@@ -37,8 +38,11 @@ __kernel void render_megakernel(__global const RenderParams* params, __global co
             L = (float3)(0.0f);
         }
         float3 wl = w * L;
+        float n0 = acc_sq.w, n1 = n0 + 1.0f;
+        float3 mean0 = n0 > 0.0f ? acc.xyz / n0 : (float3)(0.0f);
         acc += (float4)(wl, w);
-        acc_sq += (float4)(wl * wl, 1.0f);
+        float3 mean1 = acc.xyz / n1;
+        acc_sq += (float4)((wl - mean0) * (wl - mean1), 1.0f);
     }
     accum[pixel] = acc;
     accum_sq[pixel] = acc_sq;

@@ -138,10 +138,10 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats) {
         if (!(wsum > 0.0) || !(n > 0.0)) continue;
         double wmean = wsum / n;
         for (int c = 0; c < 3; ++c) {
-            double m = a[4 * i + c] / n, m2 = s[4 * i + c] / n;  // moments of w L per sample
             img.rgb[3 * i + c] = (float)(a[4 * i + c] / wsum);
-            // Variance of the ratio estimate, treating sum(w) as known (w is ~constant).
-            double var = n > 1 ? std::max(0.0, m2 - m * m) * n / (n - 1) : 0.0;
+            // Variance of the ratio estimate, treating sum(w) as known (w is ~constant): the
+            // sample variance of w L (Welford's M2 / (n - 1)) over n, over the mean weight squared.
+            double var = n > 1 ? std::max(0.0, (double)s[4 * i + c]) / (n - 1) : 0.0;
             img.varianceRgb[3 * i + c] = (float)(var / (n * wmean * wmean));
         }
     }
