@@ -104,7 +104,8 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats) {
 
     auto start = std::chrono::steady_clock::now();
     int done = 0;
-    const int perLaunch = std::max(1, options.samplesPerLaunch);
+    const int perLaunch = options.samplesPerLaunch > 0 ? options.samplesPerLaunch
+                                                       : (int)std::max<size_t>(1, (size_t(1) << 18) / pixels);
     while (done < options.spp) {
         if (options.stopRequested && options.stopRequested->load()) {
             stats.interrupted = true;

@@ -17,7 +17,9 @@ namespace kettle {
 struct RenderOptions {
     int spp = 16;
     uint32_t seed = 0;
-    int samplesPerLaunch = 1;
+    // 0: enough samples per launch for about 2^18 camera samples (small images would otherwise
+    // spend their time in launch overhead), at least 1.
+    int samplesPerLaunch = 0;
     // Called after each pass with (samples done, samples wanted).
     std::function<void(int, int)> onProgress;
     // Set to true (e.g. from a signal handler) to stop after the pass in flight.
