@@ -163,6 +163,36 @@ TEST(Render, SmoothConductorReflectsFresnelAtNormalIncidence) {
     }
 }
 
+// Ray differentials at primary hits (what the glint footprint is built from): a camera at height
+// h looking straight down at a plane with uv = (x + 10, y + 10) / 20 sees a one-pixel step as
+// dp/dx = (-h 2 tan(fov/2) / res, 0, 0) (pbrt's image right = up x dir = -x here) and
+// dp/dy = (0, -h 2 tan(fov/2) / res, 0) (raster y runs down), in every pixel; duv = dp / 20.
+TEST(Render, RayDifferentialsGiveThePixelFootprint) {
+    const int res = 33;
+    const float h = 2.0f, fov = 40.0f;
+    Scene s = baseScene(res, {0, 0, h}, {0, 0, 0}, {0, 1, 0}, fov);
+    SceneMesh quad;
+    quad.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
+    quad.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    quad.indices = {0, 1, 2, 0, 2, 3};
+    s.meshes.push_back(quad);
+    Renderer r(test::deviceContext(), s);
+    std::vector<dev::float4> hits = r.probePrimaryHits();
+    const float step = h * 2.0f * std::tan(glm::radians(fov / 2)) / res;
+    for (int p = 0; p < res * res; ++p) {
+        const dev::float4* o = &hits[4 * p];
+        ASSERT_EQ(o[0].w, 1.0f) << "pixel " << p << " missed the plane";
+        EXPECT_NEAR(o[1].x, -step, 1e-5f);
+        EXPECT_NEAR(o[1].y, 0.0f, 1e-5f);
+        EXPECT_NEAR(o[2].x, 0.0f, 1e-5f);
+        EXPECT_NEAR(o[2].y, -step, 1e-5f);
+        EXPECT_NEAR(o[3].x, -step / 20, 1e-6f);  // du/dx
+        EXPECT_NEAR(o[3].y, 0.0f, 1e-6f);        // dv/dx
+        EXPECT_NEAR(o[3].z, 0.0f, 1e-6f);        // du/dy
+        EXPECT_NEAR(o[3].w, -step / 20, 1e-6f);  // dv/dy
+    }
+}
+
 // The same scene, seed and device give the same image bit for bit; another seed gives another.
 TEST(Render, SeedReproducesImageExactly) {
     Scene s = baseScene(16, {0, -5, 1}, {0, 0, 0});

@@ -85,6 +85,15 @@ dev::RenderParams Renderer::baseParams() const {
     return p;
 }
 
+std::vector<dev::float4> Renderer::probePrimaryHits() {
+    dev::RenderParams params = baseParams();
+    size_t pixels = (size_t)params.width * params.height;
+    ocl::Buffer paramBuf(ctx_, sizeof(params), &params, CL_MEM_READ_ONLY), out(ctx_, pixels * 4 * sizeof(dev::float4));
+    ocl::Kernel k = ctx_.kernel("kernels/probe_primary_hits.cl", "probe_primary_hits");
+    k.arg(0, paramBuf).arg(1, nodes_).arg(2, tris_).arg(3, infos_).arg(4, verts_).arg(5, out).run(pixels);
+    return out.readVector<dev::float4>(pixels * 4);
+}
+
 Image Renderer::render(const RenderOptions& options, RenderStats& stats) {
     dev::RenderParams params = baseParams();
     params.seed = options.seed;

@@ -53,6 +53,10 @@ class Renderer {
 public:
     Renderer(ocl::Context& ctx, const Scene& scene);
     Image render(const RenderOptions& options, RenderStats& stats);
+
+    // Per pixel, the centre camera ray's hit: 4 float4 = (p, hit), (dp/dx, 0), (dp/dy, 0),
+    // (duv/dx, duv/dy). For tests of the ray-differential footprint (kernels/probe_primary_hits.cl).
+    std::vector<dev::float4> probePrimaryHits();
     const SceneArrays& arrays() const { return arrays_; }
 
 private:

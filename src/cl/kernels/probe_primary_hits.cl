@@ -1,0 +1,28 @@
+// For tests: the surface record of each pixel's centre camera ray (no filter or lens jitter), so
+// the hit position and the ray-differential footprint the glint query will use can be checked.
+#ifdef KETTLE_HAS_FP64
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#endif
+#include "shared/types.h"
+#include "integrator/path.cl"
+
+// out[pixel * 4 + 0] = (p, hit ? 1 : 0), [1] = (dpdx, 0), [2] = (dpdy, 0), [3] = (duvdx, duvdy)
+__kernel void probe_primary_hits(__global const RenderParams* params, __global const BvhNode* nodes,
+                                 __global const Triangle* tris, __global const TriangleInfo* infos,
+                                 __global const Vertex* verts, __global float4* out) {
+    uint pixel = get_global_id(0);
+    if (pixel >= params->width * params->height) return;
+    uint px = pixel % params->width, py = pixel / params->width;
+    Ray ray = camera_generate_ray(params, (float)px + 0.5f, (float)py + 0.5f, (float2)(0.5f, 0.5f));
+    Hit h = bvh_traverse(nodes, tris, ray.o, ray.d, 0.0f, INFINITY, false);
+    __global float4* o = out + 4 * pixel;
+    if (h.prim == ~0u) {
+        o[0] = o[1] = o[2] = o[3] = (float4)(0.0f);
+        return;
+    }
+    SurfaceHit s = surface_from_hit(tris, infos, verts, h, &ray);
+    o[0] = (float4)(s.p, 1.0f);
+    o[1] = (float4)(s.dpdx, 0.0f);
+    o[2] = (float4)(s.dpdy, 0.0f);
+    o[3] = (float4)(s.duvdx, s.duvdy);
+}
