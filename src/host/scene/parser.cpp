@@ -1,0 +1,703 @@
+// The pbrt-v4 scene parser: directives, graphics state and the Scene they build.
+//
+// Our subset follows pbrt-v4's meanings (defaults, parameter names, transform conventions) and
+// refuses everything else with a located message rather than guessing. Decisions of our own:
+// - An AttributeBegin left open at the end of the input is an error (pbrt-v4 also reports it).
+// - A file without WorldBegin is accepted and gives an empty world.
+// - NamedMaterial may name a material defined later, as in pbrt-v4 (which resolves names when it
+//   builds the scene); a name never defined anywhere is an error at the NamedMaterial, even if
+//   no shape uses it (pbrt-v4 only complains when a shape does).
+// - Colour: kettle renders linear RGB. pbrt-v4 divides a light's scale by the photometric value
+//   of its spectrum so that `"rgb I" [1 1 1]` emits like its colour space's white of luminance 1;
+//   in RGB that normalisation is the identity, so an rgb value is used as is, times `scale`.
+// - Light "power" / "illuminance": like pbrt-v4, the emission is rescaled to the photometric
+//   target and `scale` still multiplies it (k_e * Y(emission) = scale * target). A target <= 0 is
+//   an error here, where pbrt-v4 silently ignores it.
+#include "scene/scene.h"
+
+#include "scene/file_io.h"
+#include "scene/params.h"
+#include "scene/ply.h"
+#include "scene/shapes.h"
+#include "scene/spectrum.h"
+#include "scene/tokenizer.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <cfloat>
+#include <cstdint>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace kettle {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Include nesting beyond this is almost certainly a cycle; refusing it keeps the parser finite.
+constexpr size_t kMaxIncludeDepth = 32;
+// Image sides beyond this are a typo or an attack; 65536^2 pixels is already 64 GiB of RGBA.
+constexpr int kMaxResolution = 65536;
+
+[[noreturn]] void fail(const Token& t, const std::string& message) { throw SceneError(t.loc(), message); }
+[[noreturn]] void failAt(const SourceLoc& loc, const std::string& message) { throw SceneError(loc, message); }
+
+std::string inQuotes(const std::string& s) { return "\"" + s + "\""; }
+
+std::string join(std::initializer_list<const char*> names) {
+    std::string s;
+    for (const char* n : names) s += (s.empty() ? "" : ", ") + std::string(n);
+    return s;
+}
+
+bool contains(std::initializer_list<const char*> names, const std::string& s) {
+    for (const char* n : names)
+        if (s == n) return true;
+    return false;
+}
+
+// For a type string naming a variant we do not handle: pbrt-v4 knows it (unsupported) or not
+// (unknown). Either way the message lists what we do support.
+[[noreturn]] void failType(const Token& type, const char* what, std::initializer_list<const char*> supported,
+                           std::initializer_list<const char*> pbrtOnly) {
+    std::string kind = contains(pbrtOnly, type.text) ? "unsupported " : "unknown ";
+    fail(type, kind + what + " " + inQuotes(type.text) + " (supported: " + join(supported) + ")");
+}
+
+bool finiteMatrix(const glm::mat4& m) {
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r)
+            if (!std::isfinite(m[c][r])) return false;
+    return true;
+}
+
+bool finiteVec(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// Everything the graphics state holds that we support (pbrt-v4 keeps more: reverse orientation,
+// media, area light, colour space), saved and restored whole by AttributeBegin/End.
+struct GraphicsState {
+    glm::mat4 ctm{1.0f};
+    int material = 0;   // index into Scene::materials
+    int namedRef = -1;  // or, >= 0: a NamedMaterial not yet defined (index into namedRefs_)
+};
+
+class Parser {
+public:
+    Parser(const std::string& name, const std::string& directory) {
+        scene_.sourceFile = name;
+        scene_.directory = directory;
+        scene_.materials.push_back(SceneMaterial{});  // pbrt's default: diffuse, reflectance 0.5
+    }
+
+    Scene run(std::string text) {
+        tokens_.push(std::move(text), scene_.sourceFile);
+        while (std::optional<Token> t = tokens_.next()) directive(*t);
+        finish();
+        return std::move(scene_);
+    }
+
+private:
+    using Handler = void (Parser::*)(const Token&);
+    enum class Block { Options, World, Any };
+    struct Directive {
+        const char* name;
+        Block block;
+        Handler handler;
+    };
+
+    // --- Dispatch --------------------------------------------------------------------------------
+
+    void directive(const Token& t) {
+        if (t.kind == Token::Kind::String) fail(t, "expected a directive, got " + t.describe());
+        if (t.kind != Token::Kind::Word) fail(t, "unexpected " + t.describe() + " where a directive should be");
+        if (looksNumeric(t.text))
+            fail(t, "unexpected number " + t.text + " where a directive should be (too many values for the one before?)");
+
+        static const Directive kDirectives[] = {
+            {"Camera", Block::Options, &Parser::camera},
+            {"Film", Block::Options, &Parser::film},
+            {"Sampler", Block::Options, &Parser::sampler},
+            {"Integrator", Block::Options, &Parser::integrator},
+            {"PixelFilter", Block::Options, &Parser::pixelFilter},
+            {"Identity", Block::Any, &Parser::identity},
+            {"Translate", Block::Any, &Parser::translate},
+            {"Scale", Block::Any, &Parser::scale},
+            {"Rotate", Block::Any, &Parser::rotate},
+            {"LookAt", Block::Any, &Parser::lookAt},
+            {"ConcatTransform", Block::Any, &Parser::concatTransform},
+            {"Transform", Block::Any, &Parser::transform},
+            {"Include", Block::Any, &Parser::include},
+            {"WorldBegin", Block::Any, &Parser::worldBegin},
+            {"AttributeBegin", Block::World, &Parser::attributeBegin},
+            {"AttributeEnd", Block::World, &Parser::attributeEnd},
+            {"Shape", Block::World, &Parser::shape},
+            {"Material", Block::World, &Parser::material},
+            {"MakeNamedMaterial", Block::World, &Parser::makeNamedMaterial},
+            {"NamedMaterial", Block::World, &Parser::namedMaterial},
+            {"LightSource", Block::World, &Parser::lightSource},
+        };
+        // pbrt-v4 directives we do not read (yet): refused by name, not as unknown words.
+        static const char* const kUnsupported[] = {
+            "AreaLightSource", "MakeNamedMedium", "MediumInterface", "Texture", "ObjectBegin",
+            "ObjectEnd", "ObjectInstance", "ReverseOrientation", "CoordinateSystem",
+            "CoordSysTransform", "TransformBegin", "TransformEnd", "ColorSpace", "Option",
+            "Attribute", "TransformTimes", "ActiveTransform", "Accelerator", "Import",
+        };
+
+        for (const Directive& d : kDirectives) {
+            if (t.text != d.name) continue;
+            if (d.block == Block::Options && inWorld_)
+                fail(t, t.text + " is not allowed after WorldBegin (options come before it)");
+            if (d.block == Block::World && !inWorld_)
+                fail(t, t.text + " is only allowed after WorldBegin");
+            (this->*d.handler)(t);
+            return;
+        }
+        for (const char* u : kUnsupported)
+            if (t.text == u) fail(t, "unsupported directive " + inQuotes(t.text));
+        if (t.text == "WorldEnd") fail(t, "unsupported directive \"WorldEnd\" (pbrt-v3 syntax; pbrt-v4 has none)");
+        fail(t, "unknown directive " + inQuotes(t.text));
+    }
+
+    // --- Arguments -------------------------------------------------------------------------------
+
+    Token expectString(const Token& d, const char* what) {
+        std::optional<Token> t = tokens_.next();
+        if (!t) fail(d, d.text + " needs " + what + " (a quoted string), got end of file");
+        if (t->kind != Token::Kind::String)
+            fail(*t, d.text + " needs " + what + " (a quoted string), got " + t->describe());
+        return *t;
+    }
+
+    static float toNumber(const Token& t, const std::string& context) {
+        double v = 0.0;
+        if (t.kind != Token::Kind::Word || !looksNumeric(t.text))
+            fail(t, context + " expects a number, got " + t.describe());
+        NumberStatus s = parseDouble(t.text, v);
+        if (s == NumberStatus::Malformed) fail(t, "malformed number " + inQuotes(t.text));
+        if (s == NumberStatus::OutOfRange || std::fabs(v) > double(FLT_MAX))
+            fail(t, "number " + t.text + " is out of range");
+        return float(v);
+    }
+
+    // `n` bare numbers after directive `d` (Translate 1 2 3).
+    std::vector<float> readNumbers(const Token& d, int n) {
+        std::vector<float> v;
+        const std::string context = d.text + " (" + std::to_string(n) + " numbers)";
+        for (int i = 0; i < n; ++i) {
+            std::optional<Token> t = tokens_.next();
+            if (!t) fail(d, context + " expects a number, got end of file");
+            v.push_back(toNumber(*t, context));
+        }
+        return v;
+    }
+
+    // [ n numbers ] after directive `d` (Transform, ConcatTransform).
+    std::vector<float> readBracketed(const Token& d, size_t n) {
+        const std::string context = d.text + " [" + std::to_string(n) + " numbers]";
+        std::optional<Token> open = tokens_.next();
+        if (!open) fail(d, context + " expects \"[\", got end of file");
+        if (open->kind != Token::Kind::LBracket) fail(*open, context + " expects \"[\", got " + open->describe());
+        std::vector<float> v;
+        while (true) {
+            std::optional<Token> t = tokens_.next();
+            if (!t) fail(*open, "unterminated \"[\" after " + d.text);
+            if (t->kind == Token::Kind::RBracket) break;
+            v.push_back(toNumber(*t, context));
+        }
+        if (v.size() != n) fail(*open, context + " expects exactly " + std::to_string(n) + " numbers, got " +
+                                           std::to_string(v.size()));
+        return v;
+    }
+
+    // A path from the scene, resolved as pbrt-v4 does: relative to the main file's directory.
+    std::string resolve(const std::string& path) const {
+        namespace fs = std::filesystem;
+        fs::path p(path);
+        if (p.is_absolute() || scene_.directory.empty()) return path;
+        return (fs::path(scene_.directory) / p).lexically_normal().string();
+    }
+
+    // --- Options ---------------------------------------------------------------------------------
+
+    void camera(const Token& t) {
+        Token type = expectString(t, "a camera type");
+        ParamList ps = ParamList::parse(tokens_, "Camera " + inQuotes(type.text));
+        if (type.text != "perspective") failType(type, "camera", {"perspective"}, {"orthographic", "realistic", "spherical"});
+        SceneCamera cam;
+        cam.fovDegrees = ps.getFloat("fov", 90.0f);
+        if (!(cam.fovDegrees > 0.0f && cam.fovDegrees < 180.0f))
+            ps.fail("fov", describeOf(ps, "fov") + " must be between 0 and 180 degrees (exclusive)");
+        cam.lensRadius = ps.getFloat("lensradius", 0.0f);
+        if (cam.lensRadius < 0.0f) ps.fail("lensradius", describeOf(ps, "lensradius") + " must be >= 0");
+        cam.focalDistance = ps.getFloat("focaldistance", 1e6f);
+        if (!(cam.focalDistance > 0.0f)) ps.fail("focaldistance", describeOf(ps, "focaldistance") + " must be > 0");
+        ps.checkAllUsed();
+
+        // pbrt-v4: the CTM here is camera-from-world (it also names it the "camera" coordinate
+        // system, which we do not support).
+        if (!finiteMatrix(gs_.ctm) || glm::determinant(glm::dmat4(gs_.ctm)) == 0.0)
+            fail(t, "the camera transform is singular or not finite");
+        cam.cameraFromWorld = gs_.ctm;
+        scene_.camera = cam;
+    }
+
+    void film(const Token& t) {
+        Token type = expectString(t, "a film type");
+        ParamList ps = ParamList::parse(tokens_, "Film " + inQuotes(type.text));
+        if (type.text != "rgb") failType(type, "film", {"rgb"}, {"gbuffer", "spectral"});
+        SceneFilm f;
+        f.xResolution = ps.getInt("xresolution", f.xResolution);
+        f.yResolution = ps.getInt("yresolution", f.yResolution);
+        auto checkResolution = [&](const char* name, int v) {
+            if (v < 1 || v > kMaxResolution)
+                ps.fail(name, describeOf(ps, name) + " must be in [1, " + std::to_string(kMaxResolution) +
+                                  "], got " + std::to_string(v));
+        };
+        checkResolution("xresolution", f.xResolution);
+        checkResolution("yresolution", f.yResolution);
+        f.filename = ps.getString("filename", f.filename);
+        if (f.filename.empty()) ps.fail("filename", describeOf(ps, "filename") + " is empty");
+        ps.checkAllUsed();
+        scene_.film = f;
+    }
+
+    void sampler(const Token& t) {
+        Token type = expectString(t, "a sampler type");
+        ParamList ps = ParamList::parse(tokens_, "Sampler " + inQuotes(type.text));
+        static const std::initializer_list<const char*> kSamplers = {"independent", "stratified", "halton", "sobol", "zsobol", "paddedsobol", "pmj02bn"};
+        if (!contains(kSamplers, type.text)) failType(type, "sampler", kSamplers, {});
+        SceneSampler s;
+        s.type = type.text;
+        if (type.text == "stratified") {
+            // pbrt-v4's stratified sampler counts xsamples * ysamples, not pixelsamples. Its
+            // jitter switch is accepted and has no effect: kettle samples independently.
+            int x = ps.getInt("xsamples", 4), y = ps.getInt("ysamples", 4);
+            if (x < 1) ps.fail("xsamples", describeOf(ps, "xsamples") + " must be >= 1");
+            if (y < 1) ps.fail("ysamples", describeOf(ps, "ysamples") + " must be >= 1");
+            long long n = (long long)x * y;
+            if (n > INT32_MAX) fail(type, "xsamples * ysamples is too large");
+            s.pixelSamples = int(n);
+            ps.getBool("jitter");
+        } else {
+            s.pixelSamples = ps.getInt("pixelsamples", 16);
+            if (s.pixelSamples < 1)
+                ps.fail("pixelsamples", describeOf(ps, "pixelsamples") + " must be >= 1, got " +
+                                            std::to_string(s.pixelSamples));
+        }
+        ps.checkAllUsed();
+        scene_.sampler = s;
+    }
+
+    void integrator(const Token& t) {
+        Token type = expectString(t, "an integrator type");
+        ParamList ps = ParamList::parse(tokens_, "Integrator " + inQuotes(type.text));
+        if (type.text != "volpath" && type.text != "path")
+            failType(type, "integrator", {"volpath", "path"},
+                     {"ambientocclusion", "aov", "bdpt", "lightpath", "mlt", "randomwalk", "simplepath",
+                      "simplevolpath", "sppm", "function"});
+        SceneIntegrator in;
+        in.maxDepth = ps.getInt("maxdepth", 5);
+        if (in.maxDepth < 0) ps.fail("maxdepth", describeOf(ps, "maxdepth") + " must be >= 0");
+        ps.checkAllUsed();
+        scene_.integrator = in;
+    }
+
+    void pixelFilter(const Token& t) {
+        Token type = expectString(t, "a filter type");
+        ParamList ps = ParamList::parse(tokens_, "PixelFilter " + inQuotes(type.text));
+        SceneFilter f;
+        if (type.text == "box") {
+            f.type = SceneFilter::Type::Box;
+            f.xRadius = f.yRadius = 0.5f;
+        } else if (type.text == "gaussian") {
+            f.type = SceneFilter::Type::Gaussian;
+            f.xRadius = f.yRadius = 1.5f;
+            f.sigma = ps.getFloat("sigma", 0.5f);
+            if (!(f.sigma > 0.0f)) ps.fail("sigma", describeOf(ps, "sigma") + " must be > 0");
+        } else {
+            failType(type, "filter", {"box", "gaussian"}, {"mitchell", "sinc", "triangle"});
+        }
+        f.xRadius = ps.getFloat("xradius", f.xRadius);
+        f.yRadius = ps.getFloat("yradius", f.yRadius);
+        if (!(f.xRadius > 0.0f)) ps.fail("xradius", describeOf(ps, "xradius") + " must be > 0");
+        if (!(f.yRadius > 0.0f)) ps.fail("yradius", describeOf(ps, "yradius") + " must be > 0");
+        ps.checkAllUsed();
+        scene_.filter = f;
+    }
+
+    static std::string describeOf(const ParamList& ps, const std::string& name) {
+        const Param* p = ps.find(name);
+        return p ? ps.describe(*p) : "parameter " + inQuotes(name) + " of " + ps.context();
+    }
+
+    // --- Transforms: each post-multiplies the CTM (CTM = CTM * T), as pbrt does -------------------
+
+    void identity(const Token&) { gs_.ctm = glm::mat4(1.0f); }
+
+    void translate(const Token& t) {
+        std::vector<float> v = readNumbers(t, 3);
+        gs_.ctm = glm::translate(gs_.ctm, glm::vec3(v[0], v[1], v[2]));
+    }
+
+    void scale(const Token& t) {
+        std::vector<float> v = readNumbers(t, 3);
+        gs_.ctm = glm::scale(gs_.ctm, glm::vec3(v[0], v[1], v[2]));
+    }
+
+    void rotate(const Token& t) {
+        std::vector<float> v = readNumbers(t, 4);
+        glm::vec3 axis(v[1], v[2], v[3]);
+        if (!(glm::length(axis) > 0.0f) || !std::isfinite(glm::length(axis))) fail(t, "Rotate axis has zero length");
+        // Counter-clockwise by `angle` degrees about the axis (right-hand rule), as pbrt's Rotate.
+        gs_.ctm = glm::rotate(gs_.ctm, float(double(v[0]) * kPi / 180.0), glm::normalize(axis));
+    }
+
+    void lookAt(const Token& t) {
+        std::vector<float> v = readNumbers(t, 9);
+        const glm::dvec3 eye(v[0], v[1], v[2]), look(v[3], v[4], v[5]), up(v[6], v[7], v[8]);
+        if (glm::length(look - eye) == 0.0) fail(t, "LookAt eye and look-at points are the same");
+        if (glm::length(up) == 0.0) fail(t, "LookAt up vector has zero length");
+        // pbrt's left-handed camera: +z along the view, +x = up x dir (image right), +y = dir x right.
+        const glm::dvec3 dir = glm::normalize(look - eye);
+        glm::dvec3 right = glm::cross(glm::normalize(up), dir);
+        if (glm::length(right) < 1e-6) fail(t, "LookAt up vector is parallel to the viewing direction");
+        right = glm::normalize(right);
+        const glm::dvec3 newUp = glm::cross(dir, right);
+        // camera-from-world: rows right, newUp, dir; the eye maps to the origin.
+        glm::dmat4 m(1.0);
+        for (int c = 0; c < 3; ++c) {
+            m[c][0] = right[c];
+            m[c][1] = newUp[c];
+            m[c][2] = dir[c];
+        }
+        m[3][0] = -glm::dot(right, eye);
+        m[3][1] = -glm::dot(newUp, eye);
+        m[3][2] = -glm::dot(dir, eye);
+        gs_.ctm = gs_.ctm * glm::mat4(m);
+    }
+
+    // pbrt writes 4x4 matrices so that the 16 numbers in order are the columns (the transpose of
+    // the row-major matrix), translation in the last four: exactly glm's column-major layout.
+    void concatTransform(const Token& t) { gs_.ctm = gs_.ctm * glm::make_mat4(readBracketed(t, 16).data()); }
+    void transform(const Token& t) { gs_.ctm = glm::make_mat4(readBracketed(t, 16).data()); }
+
+    // --- Structure -------------------------------------------------------------------------------
+
+    void include(const Token& t) {
+        Token file = expectString(t, "a file name");
+        if (tokens_.depth() > kMaxIncludeDepth)
+            fail(t, "Include nested more than " + std::to_string(kMaxIncludeDepth) +
+                        " deep (does a file include itself?)");
+        const std::string path = resolve(file.text);
+        std::string why;
+        std::optional<std::string> text = readWholeFile(path, &why);
+        if (!text) fail(t, "cannot read included file " + inQuotes(path) + ": " + why);
+        tokens_.push(std::move(*text), path);
+    }
+
+    void worldBegin(const Token& t) {
+        if (inWorld_) fail(t, "WorldBegin given twice (first at " + worldBeginLoc_.str() + ")");
+        inWorld_ = true;
+        worldBeginLoc_ = t.loc();
+        gs_.ctm = glm::mat4(1.0f);  // world space starts here (pbrt-v4)
+    }
+
+    void attributeBegin(const Token& t) { attributeStack_.push_back({gs_, t.loc()}); }
+
+    void attributeEnd(const Token& t) {
+        if (attributeStack_.empty()) fail(t, "AttributeEnd without a matching AttributeBegin");
+        gs_ = attributeStack_.back().first;
+        attributeStack_.pop_back();
+    }
+
+    void finish() {
+        if (!attributeStack_.empty())
+            failAt(attributeStack_.back().second, "AttributeBegin has no matching AttributeEnd");
+        // Named materials may be defined after their use (pbrt-v4); resolve those uses now.
+        std::vector<int> resolved(namedRefs_.size(), -1);
+        for (size_t i = 0; i < namedRefs_.size(); ++i) {
+            auto it = namedMaterials_.find(namedRefs_[i].first);
+            if (it == namedMaterials_.end())
+                failAt(namedRefs_[i].second, "undefined named material " + inQuotes(namedRefs_[i].first));
+            resolved[i] = it->second;
+        }
+        for (const auto& [mesh, ref] : pendingMeshes_) scene_.meshes[mesh].material = resolved[ref];
+    }
+
+    // --- Materials -------------------------------------------------------------------------------
+
+    SceneMaterial makeMaterial(const std::string& type, const SourceLoc& typeLoc, ParamList& ps) {
+        ps.reject("normalmap", "normal maps are not supported yet");
+        SceneMaterial m;
+        if (type == "diffuse") {
+            m.type = SceneMaterial::Type::Diffuse;
+            m.reflectance = ps.getSpectrum("reflectance", SpectrumUse::Albedo).value_or(glm::vec3(0.5f));
+        } else if (type == "conductor") {
+            m.type = SceneMaterial::Type::Conductor;
+            if (ps.has("reflectance") && (ps.has("eta") || ps.has("k")))
+                ps.fail("reflectance", describeOf(ps, "reflectance") + ": give either reflectance or eta and k, not both");
+            if (std::optional<glm::vec3> r = ps.getSpectrum("reflectance", SpectrumUse::Albedo)) {
+                // pbrt-v4: the eta = 1 conductor whose normal-incidence Fresnel reflectance is r.
+                m.eta = glm::vec3(1.0f);
+                for (int c = 0; c < 3; ++c) {
+                    float rc = std::clamp((*r)[c], 0.0f, 0.9999f);
+                    m.k[c] = 2.0f * std::sqrt(rc) / std::sqrt(1.0f - rc);
+                }
+            } else {
+                m.eta = ps.getSpectrum("eta", SpectrumUse::Unbounded).value_or(*namedSpectrumRGB("metal-Cu-eta"));
+                m.k = ps.getSpectrum("k", SpectrumUse::Unbounded).value_or(*namedSpectrumRGB("metal-Cu-k"));
+            }
+            // uroughness/vroughness default to roughness; pbrt-v4 reports roughness unused when
+            // both are given, and so do we.
+            std::optional<float> u = ps.getFloat("uroughness"), v = ps.getFloat("vroughness");
+            if (u && v && ps.has("roughness"))
+                ps.fail("roughness", describeOf(ps, "roughness") + " is unused: uroughness and vroughness override it");
+            float rough = (u && v) ? 0.0f : ps.getFloat("roughness", 0.0f);
+            float ur = u.value_or(rough), vr = v.value_or(rough);
+            for (const char* n : {"roughness", "uroughness", "vroughness"}) {
+                std::optional<float> x = ps.has(n) ? ps.getFloat(n) : std::nullopt;
+                if (x && *x < 0.0f) ps.fail(n, describeOf(ps, n) + " must be >= 0");
+            }
+            // Trowbridge-Reitz (GGX) alpha: sqrt(roughness) when remapping, as pbrt-v4.
+            bool remap = ps.getBool("remaproughness", true);
+            m.alphaX = remap ? std::sqrt(ur) : ur;
+            m.alphaY = remap ? std::sqrt(vr) : vr;
+        } else {
+            std::string kind = contains({"coateddiffuse", "coatedconductor", "dielectric", "thindielectric",
+                                         "diffusetransmission", "hair", "interface", "measured", "mix",
+                                         "subsurface"},
+                                        type)
+                                   ? "unsupported "
+                                   : "unknown ";
+            failAt(typeLoc, kind + "material " + inQuotes(type) + " (supported: diffuse, conductor)");
+        }
+        ps.checkAllUsed();
+        return m;
+    }
+
+    void material(const Token& t) {
+        Token type = expectString(t, "a material type");
+        ParamList ps = ParamList::parse(tokens_, "Material " + inQuotes(type.text));
+        scene_.materials.push_back(makeMaterial(type.text, type.loc(), ps));
+        gs_.material = int(scene_.materials.size() - 1);
+        gs_.namedRef = -1;
+    }
+
+    void makeNamedMaterial(const Token& t) {
+        Token name = expectString(t, "a material name");
+        auto it = namedMaterialLocs_.find(name.text);
+        if (it != namedMaterialLocs_.end())
+            fail(name, "named material " + inQuotes(name.text) + " is already defined at " + it->second.str());
+        ParamList ps = ParamList::parse(tokens_, "MakeNamedMaterial " + inQuotes(name.text));
+        std::optional<std::string> type = ps.getString("type");
+        if (!type) fail(name, "MakeNamedMaterial " + inQuotes(name.text) + " needs a \"string type\" parameter");
+        SceneMaterial m = makeMaterial(*type, ps.find("type")->valueLoc(0), ps);
+        m.name = name.text;
+        scene_.materials.push_back(m);
+        namedMaterials_[name.text] = int(scene_.materials.size() - 1);
+        namedMaterialLocs_[name.text] = name.loc();
+    }
+
+    void namedMaterial(const Token& t) {
+        Token name = expectString(t, "a material name");
+        auto it = namedMaterials_.find(name.text);
+        if (it != namedMaterials_.end()) {
+            gs_.material = it->second;
+            gs_.namedRef = -1;
+        } else {
+            namedRefs_.push_back({name.text, name.loc()});
+            gs_.namedRef = int(namedRefs_.size() - 1);
+        }
+    }
+
+    // --- Shapes ----------------------------------------------------------------------------------
+
+    void shape(const Token& t) {
+        Token type = expectString(t, "a shape type");
+        ParamList ps = ParamList::parse(tokens_, "Shape " + inQuotes(type.text));
+        SceneMesh mesh;
+        if (type.text == "trianglemesh") mesh = triangleMesh(t, ps);
+        else if (type.text == "plymesh") mesh = plyMesh(t, ps);
+        else if (type.text == "sphere") mesh = sphere(ps);
+        else
+            failType(type, "shape", {"trianglemesh", "plymesh", "sphere"},
+                     {"bilinearmesh", "curve", "cylinder", "disk", "loopsubdiv"});
+        ps.checkAllUsed();
+
+        transformMesh(mesh, gs_.ctm, t.loc());
+        mesh.material = gs_.material;
+        mesh.loc = t.loc();
+        if (gs_.namedRef >= 0) {
+            // Either defined since the NamedMaterial, or resolved at the end.
+            auto it = namedMaterials_.find(namedRefs_[size_t(gs_.namedRef)].first);
+            if (it != namedMaterials_.end()) mesh.material = it->second;
+            else pendingMeshes_.push_back({scene_.meshes.size(), gs_.namedRef});
+        }
+        scene_.meshes.push_back(std::move(mesh));
+    }
+
+    SceneMesh triangleMesh(const Token& t, ParamList& ps) {
+        const Param* P = ps.getArray("P", ParamType::Point3);
+        const Param* ind = ps.getArray("indices", ParamType::Integer);
+        const Param* N = ps.getArray("N", ParamType::Normal);
+        const Param* uv = ps.getArray("uv", ParamType::Point2);
+        if (!P) fail(t, "Shape \"trianglemesh\" needs a \"point3 P\" parameter");
+        const size_t nv = P->numbers.size() / 3;
+
+        SceneMesh mesh;
+        mesh.positions.reserve(nv);
+        for (size_t i = 0; i < nv; ++i)
+            mesh.positions.emplace_back(P->numbers[3 * i], P->numbers[3 * i + 1], P->numbers[3 * i + 2]);
+
+        if (!ind) {
+            if (nv != 3)
+                failAt(P->loc, "\"indices\" may be omitted only for exactly 3 vertices, but \"P\" has " +
+                                   std::to_string(nv));
+            mesh.indices = {0, 1, 2};
+        } else {
+            if (ind->numbers.size() % 3 != 0)
+                failAt(ind->loc, ps.describe(*ind) + " needs a multiple of 3 values, got " +
+                                     std::to_string(ind->numbers.size()));
+            mesh.indices.reserve(ind->numbers.size());
+            for (size_t i = 0; i < ind->numbers.size(); ++i) {
+                double v = ind->numbers[i];
+                if (v < 0.0 || v >= double(nv))
+                    failAt(ind->valueLoc(i), "index " + std::to_string((long long)v) + " in \"indices\" is out of range: " +
+                                                 "the mesh has " + std::to_string(nv) + " vertices");
+                mesh.indices.push_back(uint32_t(v));
+            }
+        }
+        if (N) {
+            size_t n = N->numbers.size() / 3;
+            if (n != nv)
+                failAt(N->loc, ps.describe(*N) + " has " + std::to_string(n) + " normals but \"P\" has " +
+                                   std::to_string(nv) + " points");
+            for (size_t i = 0; i < n; ++i) {
+                glm::vec3 v(N->numbers[3 * i], N->numbers[3 * i + 1], N->numbers[3 * i + 2]);
+                float len = glm::length(v);
+                if (!(len > 0.0f) || !std::isfinite(len))
+                    failAt(N->valueLoc(3 * i), "normal " + std::to_string(i) + " in \"N\" has zero length");
+                mesh.normals.push_back(v / len);
+            }
+        }
+        if (uv) {
+            size_t n = uv->numbers.size() / 2;
+            if (n != nv)
+                failAt(uv->loc, ps.describe(*uv) + " has " + std::to_string(n) + " uvs but \"P\" has " +
+                                    std::to_string(nv) + " points");
+            for (size_t i = 0; i < n; ++i) mesh.uvs.emplace_back(uv->numbers[2 * i], uv->numbers[2 * i + 1]);
+        }
+        return mesh;
+    }
+
+    SceneMesh plyMesh(const Token& t, ParamList& ps) {
+        std::optional<std::string> file = ps.getString("filename");
+        if (!file) fail(t, "Shape \"plymesh\" needs a \"string filename\" parameter");
+        // Named in messages as resolved, so the user sees which file was tried.
+        return readPly(resolve(*file), t.loc());
+    }
+
+    SceneMesh sphere(ParamList& ps) {
+        for (const char* n : {"zmin", "zmax", "phimax"})
+            ps.reject(n, "partial spheres are not supported");
+        float radius = ps.getFloat("radius", 1.0f);
+        if (!(radius > 0.0f)) ps.fail("radius", describeOf(ps, "radius") + " must be > 0");
+        return makeSphereMesh(radius);
+    }
+
+    // --- Lights ----------------------------------------------------------------------------------
+
+    void lightSource(const Token& t) {
+        Token type = expectString(t, "a light type");
+        ParamList ps = ParamList::parse(tokens_, "LightSource " + inQuotes(type.text));
+        if (!finiteMatrix(gs_.ctm)) fail(t, "the current transform is not finite");
+        SceneLight light;
+        light.loc = t.loc();
+
+        float scale = ps.getFloat("scale", 1.0f);
+        if (scale < 0.0f) ps.fail("scale", describeOf(ps, "scale") + " must be >= 0");
+        // pbrt-v4 rescales an emitter to a photometric target *and* keeps `scale` as a factor
+        // on top: target luminance (power, illuminance) times scale.
+        auto rescale = [&](const char* param, glm::vec3 colour, double kE) {
+            std::optional<float> target = ps.getFloat(param);
+            if (!target) return colour * scale;
+            if (!(*target > 0.0f)) ps.fail(param, describeOf(ps, param) + " must be > 0");
+            float y = luminance(colour);
+            if (!(y > 0.0f)) ps.fail(param, describeOf(ps, param) + " cannot be met: the emission has zero luminance");
+            // In double, and range-checked: converting an out-of-range double to float is UB.
+            double factor = double(scale) * *target / (kE * y);
+            if (!(factor <= double(FLT_MAX))) fail(t, "the light's emission is not finite");
+            return colour * float(factor);
+        };
+
+        if (type.text == "point") {
+            light.type = SceneLight::Type::Point;
+            glm::vec3 I = ps.getSpectrum("I", SpectrumUse::Illuminant).value_or(glm::vec3(1.0f));
+            light.emission = rescale("power", I, 4.0 * kPi);  // power = 4 pi Y(I) for isotropic I
+            glm::vec3 from = ps.getPoint3("from").value_or(glm::vec3(0.0f));
+            glm::vec4 p = gs_.ctm * glm::vec4(from, 1.0f);
+            light.position = glm::vec3(p) / p.w;
+            if (!finiteVec(light.position)) fail(t, "the light position is not finite");
+        } else if (type.text == "distant") {
+            light.type = SceneLight::Type::Distant;
+            glm::vec3 L = ps.getSpectrum("L", SpectrumUse::Illuminant).value_or(glm::vec3(1.0f));
+            light.emission = rescale("illuminance", L, 1.0);  // irradiance at normal incidence = Y(L)
+            glm::vec3 from = ps.getPoint3("from").value_or(glm::vec3(0.0f));
+            glm::vec3 to = ps.getPoint3("to").value_or(glm::vec3(0.0f, 0.0f, 1.0f));
+            // A direction: the linear part of the CTM only.
+            glm::vec3 w = glm::mat3(gs_.ctm) * (from - to);
+            float len = glm::length(w);
+            if (!(len > 0.0f) || !std::isfinite(len)) fail(t, "distant light direction (from - to) is degenerate");
+            light.direction = w / len;
+        } else if (type.text == "infinite") {
+            light.type = SceneLight::Type::Infinite;
+            ps.reject("filename", "environment map images are not supported yet");
+            glm::vec3 L = ps.getSpectrum("L", SpectrumUse::Illuminant).value_or(glm::vec3(1.0f));
+            // A constant L gives an upward-facing surface illuminance pi * Y(L).
+            light.emission = rescale("illuminance", L, kPi);
+        } else {
+            failType(type, "light", {"point", "distant", "infinite"}, {"spot", "goniometric", "projection"});
+        }
+        ps.checkAllUsed();
+        if (!finiteVec(light.emission)) fail(t, "the light's emission is not finite");
+        scene_.lights.push_back(light);
+    }
+
+    // --- State -----------------------------------------------------------------------------------
+
+    Scene scene_;
+    TokenStream tokens_;
+    GraphicsState gs_;
+    std::vector<std::pair<GraphicsState, SourceLoc>> attributeStack_;
+    bool inWorld_ = false;
+    SourceLoc worldBeginLoc_;
+    std::map<std::string, int> namedMaterials_;
+    std::map<std::string, SourceLoc> namedMaterialLocs_;
+    std::vector<std::pair<std::string, SourceLoc>> namedRefs_;  // NamedMaterial before definition
+    std::vector<std::pair<size_t, int>> pendingMeshes_;         // (mesh, namedRefs_ index)
+};
+
+}  // namespace
+
+Scene parseSceneString(const std::string& text, const std::string& name, const std::string& directory) {
+    Parser parser(name, directory);
+    return parser.run(text);
+}
+
+Scene parseSceneFile(const std::string& path) {
+    std::string why;
+    std::optional<std::string> text = readWholeFile(path, &why);
+    if (!text) throw SceneError(SourceLoc{path, 0, 0}, "cannot read scene file: " + why);
+    std::string dir = std::filesystem::path(path).parent_path().string();
+    Parser parser(path, dir.empty() ? "." : dir);
+    return parser.run(std::move(*text));
+}
+
+}  // namespace kettle
