@@ -58,6 +58,7 @@ int runRender(const RenderArgs& args) {
         std::filesystem::path f = scene.film.filename;
         out = f.is_absolute() ? f.string() : (std::filesystem::path(scene.directory) / f).string();
     }
+    kettle::checkOutputPath(out);
     kettle::ocl::DeviceInfo dev = kettle::ocl::selectDevice(args.device);
     std::fprintf(stderr, "kettle: rendering %s: %dx%d, %d spp, maxdepth %d, %zu triangles, %zu lights\n",
                  args.scene.c_str(), scene.film.xResolution, scene.film.yResolution, spp,
@@ -137,7 +138,12 @@ int main(int argc, char** argv) {
     bench->add_option("--repeat", b.repeat, "Timed repetitions (best is reported)")->check(CLI::Range(1, 100));
     bench->add_option("--device,-d", b.device, "OpenCL device")->envname("KETTLE_DEVICE");
 
-    CLI11_PARSE(app, argc, argv);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        // --help and --version exit 0; every usage error exits 1, like every other bad input.
+        return app.exit(e) == 0 ? 0 : 1;
+    }
     try {
         if (render->parsed()) return runRender(r);
         if (devices->parsed()) return runDevices();

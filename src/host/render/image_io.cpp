@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
 
 namespace kettle {
@@ -24,10 +25,18 @@ float srgbEncode(float linear) {
 
 }  // namespace
 
-void writeImage(const std::string& path, const Image& img, bool withVariance) {
+void checkOutputPath(const std::string& path) {
     std::string ext = extensionOf(path);
     if (ext != "exr" && ext != "png")
         throw std::runtime_error(path + ": unsupported output format \"." + ext + "\" (use .exr or .png)");
+    std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    if (!dir.empty() && !std::filesystem::is_directory(dir))
+        throw std::runtime_error(path + ": output directory " + dir.string() + " does not exist");
+}
+
+void writeImage(const std::string& path, const Image& img, bool withVariance) {
+    checkOutputPath(path);
+    std::string ext = extensionOf(path);
     auto out = OIIO::ImageOutput::create(path);
     if (!out) throw std::runtime_error(path + ": cannot create image writer: " + OIIO::geterror());
     bool exr = ext == "exr";

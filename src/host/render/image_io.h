@@ -9,6 +9,10 @@
 
 namespace kettle {
 
+// Throws std::runtime_error naming the file if it cannot be written as an image: an extension
+// other than .exr/.png, or a directory that does not exist. Call before rendering.
+void checkOutputPath(const std::string& path);
+
 // Throws std::runtime_error naming the file on failure or an unknown extension.
 void writeImage(const std::string& path, const Image& img, bool withVariance = false);
 Image readImageRgb(const std::string& path);

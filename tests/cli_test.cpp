@@ -1,0 +1,126 @@
+// The kettle executable as a user meets it: exit codes and messages for bad input, a render that
+// writes its image and prints its figures, `kettle devices`, and SIGINT keeping the accumulated
+// image.
+#include "render/image_io.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <thread>
+#include <fcntl.h>
+#include <unistd.h>
+
+namespace kettle {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+    int exitCode;
+    std::string output;  // stdout and stderr
+};
+
+CliRun runKettle(const std::string& args) {
+    fs::path log = fs::temp_directory_path() / ("kettle_cli_" + std::to_string(getpid()) + ".log");
+    std::string cmd = std::string(KETTLE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+    int status = std::system(cmd.c_str());
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    fs::remove(log);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+fs::path writeTemp(const std::string& name, const std::string& text) {
+    fs::path p = fs::temp_directory_path() / name;
+    std::ofstream(p) << text;
+    return p;
+}
+
+const std::string kSmallScene = std::string(KETTLE_SCENES_DIR) + "/tests/reference-small.pbrt";
+
+}  // namespace
+
+TEST(Cli, SceneErrorGivesLocationAndExitCodeOne) {
+    fs::path scene = writeTemp("kettle_cli_bad.pbrt", "WorldBegin\nMaterial \"conductor\" \"float roughnes\" 0.1\n");
+    CliRun r = runKettle("render " + scene.string());
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.output.find("kettle_cli_bad.pbrt:2:22: unknown parameter \"roughnes\""), std::string::npos) << r.output;
+}
+
+TEST(Cli, MissingSceneAndBadArgumentsExitOne) {
+    CliRun missing = runKettle("render /nonexistent/scene.pbrt");
+    EXPECT_EQ(missing.exitCode, 1);
+    EXPECT_NE(missing.output.find("/nonexistent/scene.pbrt"), std::string::npos) << missing.output;
+    EXPECT_EQ(runKettle("render " + kSmallScene + " --spp 0").exitCode, 1);
+    EXPECT_EQ(runKettle("render").exitCode, 1);
+    EXPECT_EQ(runKettle("frobnicate").exitCode, 1);
+    EXPECT_EQ(runKettle("--help").exitCode, 0);
+}
+
+TEST(Cli, UnwritableOutputIsRefusedBeforeRendering) {
+    CliRun jpg = runKettle("render " + kSmallScene + " -o /tmp/out.jpg");
+    EXPECT_EQ(jpg.exitCode, 1);
+    EXPECT_NE(jpg.output.find("unsupported output format"), std::string::npos) << jpg.output;
+    EXPECT_EQ(jpg.output.find("spp"), std::string::npos) << "rendered before refusing:\n" << jpg.output;
+    CliRun dir = runKettle("render " + kSmallScene + " -o /nonexistent/dir/out.exr");
+    EXPECT_EQ(dir.exitCode, 1);
+    EXPECT_NE(dir.output.find("does not exist"), std::string::npos) << dir.output;
+}
+
+TEST(Cli, RenderWritesImageAndReportsRates) {
+    fs::path out = fs::temp_directory_path() / "kettle_cli_render.exr";
+    fs::remove(out);
+    CliRun r = runKettle("render " + kSmallScene + " --spp 2 --seed 3 -q -o " + out.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("samples/s"), std::string::npos);
+    EXPECT_NE(r.output.find("rays/s"), std::string::npos);
+    EXPECT_NE(r.output.find("kernel build"), std::string::npos);
+    Image img = readImageRgb(out.string());
+    EXPECT_EQ(img.width, 48);
+    EXPECT_EQ(img.height, 32);
+    EXPECT_EQ(img.spp, 2);
+    fs::remove(out);
+}
+
+TEST(Cli, DevicesListsPocl) {
+    CliRun r = runKettle("devices");
+    EXPECT_EQ(r.exitCode, 0);
+    EXPECT_NE(r.output.find("Portable Computing Language"), std::string::npos) << r.output;
+}
+
+// SIGINT during a long render: exit code 130 and the image of the passes completed so far, with
+// its spp in the metadata.
+TEST(Cli, InterruptedRenderKeepsAccumulatedImage) {
+    fs::path out = fs::temp_directory_path() / "kettle_cli_interrupted.exr";
+    fs::remove(out);
+    pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+        int devnull = open("/dev/null", O_WRONLY);
+        dup2(devnull, 1);
+        dup2(devnull, 2);
+        // Big enough to take minutes: 1 spp per pass at this resolution.
+        execl(KETTLE_BINARY, KETTLE_BINARY, "render", (std::string(KETTLE_SCENES_DIR) + "/spheres.pbrt").c_str(),
+              "--spp", "100000", "-q", "-o", out.c_str(), (char*)nullptr);
+        _exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    kill(pid, SIGINT);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 130);
+    Image img = readImageRgb(out.string());
+    EXPECT_GT(img.spp, 0);
+    EXPECT_LT(img.spp, 100000);
+    fs::remove(out);
+}
+
+}  // namespace kettle
