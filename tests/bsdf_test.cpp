@@ -18,6 +18,7 @@ dev::Material diffuse(float r) {
     dev::Material m{};
     m.reflectance = {r, r, r, 0};
     m.type = MATERIAL_DIFFUSE;
+    m.reflectance_texture = -1;
     return m;
 }
 
@@ -28,6 +29,7 @@ dev::Material conductor(float ax, float ay) {
     m.alpha_x = ax;
     m.alpha_y = ay;
     m.type = MATERIAL_CONDUCTOR;
+    m.reflectance_texture = -1;
     return m;
 }
 

@@ -44,15 +44,18 @@ typedef struct {
 
 #define MATERIAL_DIFFUSE 0u
 #define MATERIAL_CONDUCTOR 1u
+#define MATERIAL_DIELECTRIC 2u
+#define MATERIAL_INTERFACE 3u  // no scattering: the ray passes through unchanged
 
 typedef struct {
     float4 reflectance;  // diffuse albedo (rgb)
-    float4 eta;          // conductor: real part of the complex IOR (rgb)
+    float4 eta;          // conductor: real part of the complex IOR (rgb); dielectric: eta.x is
+                         // the IOR inside / outside (the side the geometric normal points to)
     float4 k;            // conductor: imaginary part (rgb)
     float alpha_x;       // GGX alpha along dp/du
     float alpha_y;       // GGX alpha along dp/dv
     uint type;           // MATERIAL_*
-    uint pad0;
+    int reflectance_texture;  // diffuse: index of an image texture replacing reflectance, or -1
 } Material;
 
 #define LIGHT_POINT 0u

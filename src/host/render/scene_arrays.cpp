@@ -63,10 +63,16 @@ SceneArrays flattenScene(const Scene& scene, const BvhBuildOptions& options) {
         d.k = f4(m.k);
         d.alpha_x = m.alphaX;
         d.alpha_y = m.alphaY;
-        d.type = m.type == SceneMaterial::Type::Diffuse ? MATERIAL_DIFFUSE : MATERIAL_CONDUCTOR;
+        d.reflectance_texture = -1;
+        switch (m.type) {
+            case SceneMaterial::Type::Diffuse: d.type = MATERIAL_DIFFUSE; break;
+            case SceneMaterial::Type::Conductor: d.type = MATERIAL_CONDUCTOR; break;
+            case SceneMaterial::Type::Dielectric: d.type = MATERIAL_DIELECTRIC; d.eta.x = m.dielectricEta; break;
+            case SceneMaterial::Type::Interface: d.type = MATERIAL_INTERFACE; break;
+        }
         out.materials.push_back(d);
     }
-    if (out.materials.empty()) out.materials.push_back(dev::Material{{0.5f, 0.5f, 0.5f, 0}, {}, {}, 0, 0, MATERIAL_DIFFUSE, 0});
+    if (out.materials.empty()) out.materials.push_back(dev::Material{{0.5f, 0.5f, 0.5f, 0}, {}, {}, 0, 0, MATERIAL_DIFFUSE, -1});
 
     for (const SceneLight& l : scene.lights) {
         if (l.type == SceneLight::Type::Infinite) {

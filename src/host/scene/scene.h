@@ -64,12 +64,26 @@ struct SceneIntegrator {
     int maxDepth = 5;  // scattering events; 1 = direct lighting only, 0 = emission only
 };
 
+// An image texture (pbrt-v4 Texture "name" "spectrum" "imagemap"), decoded to linear RGB.
+struct SceneTexture {
+    std::string name;
+    std::string filename;          // resolved path, for messages
+    int width = 0, height = 0;
+    std::vector<float> rgb;        // linear RGB, row-major from the top row (v = 1 at the top:
+                                   // pbrt looks up (u, 1 - v)), 3 floats per texel
+    float uscale = 1.0f, vscale = 1.0f, udelta = 0.0f, vdelta = 0.0f;  // uv' = uv * scale + delta
+    SourceLoc loc;
+};
+
 struct SceneMaterial {
-    enum class Type { Diffuse, Conductor };
+    // Interface: no scattering, the ray passes straight through (a boundary between media).
+    enum class Type { Diffuse, Conductor, Dielectric, Interface };
     Type type = Type::Diffuse;
     std::string name;                // named material name, or "" for anonymous
     glm::vec3 reflectance{0.5f};     // diffuse albedo
+    int reflectanceTexture = -1;     // diffuse: index into Scene::textures instead, or -1
     glm::vec3 eta{1.0f}, k{0.0f};    // conductor complex IOR in linear RGB
+    float dielectricEta = 1.5f;      // dielectric: IOR inside / outside (pbrt "float eta")
     float alphaX = 0.0f;             // GGX alpha along dp/du, after remaproughness
     float alphaY = 0.0f;             // GGX alpha along dp/dv
 };
@@ -81,6 +95,11 @@ struct SceneMesh {
     std::vector<glm::vec2> uvs;      // empty, or one per position
     std::vector<uint32_t> indices;   // three per triangle, each < positions.size()
     int material = 0;                // index into Scene::materials
+    // AreaLightSource "diffuse" in effect at the Shape: emitted radiance L * scale (zero: not a
+    // light). One-sided lights emit on the side of cross(p1 - p0, p2 - p0) (ReverseOrientation
+    // and mirroring transforms are already folded into the winding).
+    glm::vec3 emission{0.0f};
+    bool twoSided = false;
     SourceLoc loc;                   // the Shape directive that made it
 };
 
@@ -90,7 +109,18 @@ struct SceneLight {
     glm::vec3 position{0.0f};   // point: world position
     glm::vec3 direction{0.0f};  // distant: unit vector from the scene toward the light
     glm::vec3 emission{0.0f};   // point: intensity I; distant: radiance L (irradiance at normal
-                                // incidence); infinite: radiance L. Already multiplied by scale.
+                                // incidence); infinite: radiance L (the image's multiplier when
+                                // it has one). Already multiplied by scale.
+
+    // Infinite light with an image ("string filename"): linear RGB texels (3 floats each),
+    // negative/NaN/Inf texels already replaced by 0 (with a warning in Scene::warnings).
+    enum class Mapping { EqualAreaSquare, LatLong };
+    Mapping mapping = Mapping::EqualAreaSquare;  // square image: pbrt-v4's equal-area octahedral
+                                                 // map; 2:1 image: lat-long (our extension)
+    std::string filename;       // resolved path, empty for a constant light
+    int width = 0, height = 0;
+    std::vector<float> rgb;
+    glm::mat4 worldFromLight{1.0f};  // the CTM at the LightSource: directions in the map's frame
     SourceLoc loc;
 };
 
@@ -105,8 +135,10 @@ struct Scene {
     SceneIntegrator integrator;
 
     std::vector<SceneMaterial> materials;  // materials[0] is pbrt's default diffuse 0.5
+    std::vector<SceneTexture> textures;
     std::vector<SceneMesh> meshes;
     std::vector<SceneLight> lights;
+    std::vector<std::string> warnings;     // "file:line:col: message", for the CLI to print
 
     size_t triangleCount() const;
 };
