@@ -43,7 +43,8 @@ add_custom_command(
 file(GLOB KETTLE_SCENE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/host/scene/*.cpp)
 add_library(kettle_scene STATIC ${KETTLE_SCENE_SOURCES})
 target_include_directories(kettle_scene PUBLIC ${PROJECT_SOURCE_DIR}/src/host ${PROJECT_SOURCE_DIR}/src/cl)
-target_link_libraries(kettle_scene PUBLIC glm::glm)
+target_include_directories(kettle_scene SYSTEM PRIVATE ${OIIO_INCLUDE_DIR})
+target_link_libraries(kettle_scene PUBLIC glm::glm ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY})
 target_compile_options(kettle_scene PRIVATE -Wall -Wextra)
 
 # --- Everything else on the host --------------------------------------------------------------
@@ -60,7 +61,7 @@ target_compile_definitions(kettle_core PUBLIC
   CL_TARGET_OPENCL_VERSION=120
   KETTLE_CL_SOURCE_DIR="${PROJECT_SOURCE_DIR}/src/cl"
   KETTLE_DEFAULT_KERNEL_CACHE="${PROJECT_BINARY_DIR}/kernel-cache")
-target_link_libraries(kettle_core PUBLIC kettle_scene OpenCL::OpenCL ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY}
+target_link_libraries(kettle_core PUBLIC kettle_scene OpenCL::OpenCL
                       embree Threads::Threads)
 target_compile_options(kettle_core PRIVATE -Wall -Wextra)
 
