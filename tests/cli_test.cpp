@@ -89,6 +89,27 @@ TEST(Cli, RenderWritesImageAndReportsRates) {
     fs::remove(out);
 }
 
+// A render stopped at 16 spp and resumed from its checkpoint to 40 equals a 40-spp render with the
+// same seed, bit for bit (samples are keyed by their index, and the film's sums are saved exactly).
+TEST(Cli, ResumedRenderEqualsUninterrupted) {
+    fs::path dir = fs::temp_directory_path();
+    std::string full = (dir / "kettle_cli_full.exr").string(), part = (dir / "kettle_cli_part.exr").string();
+    ASSERT_EQ(runKettle("render " + kSmallScene + " --spp 40 --seed 4 -q -o " + full).exitCode, 0);
+    ASSERT_EQ(runKettle("render " + kSmallScene + " --spp 16 --seed 4 -q --checkpoint 1000 -o " + part).exitCode, 0);
+    std::string checkpoint = (dir / "kettle_cli_part.checkpoint.exr").string();
+    ASSERT_TRUE(fs::exists(checkpoint));
+    CliRun resumed = runKettle("render " + kSmallScene + " --spp 40 -q -o " + part + " --resume " + checkpoint);
+    ASSERT_EQ(resumed.exitCode, 0) << resumed.output;
+    Image a = readImageRgb(full), b = readImageRgb(part);
+    EXPECT_EQ(b.spp, 40);
+    EXPECT_EQ(a.rgb, b.rgb);
+    // A different seed cannot continue it.
+    CliRun wrongSeed = runKettle("render " + kSmallScene + " --spp 48 --seed 5 -q -o " + part + " --resume " + checkpoint);
+    EXPECT_EQ(wrongSeed.exitCode, 1);
+    EXPECT_NE(wrongSeed.output.find("seed"), std::string::npos) << wrongSeed.output;
+    for (const std::string& f : {full, part, checkpoint}) fs::remove(f);
+}
+
 TEST(Cli, DevicesListsPocl) {
     CliRun r = runKettle("devices");
     EXPECT_EQ(r.exitCode, 0);
@@ -120,7 +141,10 @@ TEST(Cli, InterruptedRenderKeepsAccumulatedImage) {
     Image img = readImageRgb(out.string());
     EXPECT_GT(img.spp, 0);
     EXPECT_LT(img.spp, 100000);
+    fs::path checkpoint = fs::temp_directory_path() / "kettle_cli_interrupted.checkpoint.exr";
+    EXPECT_TRUE(fs::exists(checkpoint)) << "an interrupted render leaves a checkpoint to resume from";
     fs::remove(out);
+    fs::remove(checkpoint);
 }
 
 }  // namespace kettle

@@ -57,11 +57,12 @@ void addLight(Scene& s, SceneLight::Type type, glm::vec3 emission, glm::vec3 pos
     s.lights.push_back(l);
 }
 
-Image render(const Scene& scene, int spp, uint32_t seed = 1) {
+Image render(const Scene& scene, int spp, uint32_t seed = 1, uint32_t misMode = MIS_BOTH) {
     Renderer r(test::deviceContext(), scene);
     RenderOptions o;
     o.spp = spp;
     o.seed = seed;
+    o.misMode = misMode;
     RenderStats stats;
     Image img = r.render(o, stats);
     EXPECT_EQ(stats.nonfinite, 0u);
@@ -191,6 +192,122 @@ TEST(Render, RayDifferentialsGiveThePixelFootprint) {
         EXPECT_NEAR(o[3].z, 0.0f, 1e-6f);        // du/dy
         EXPECT_NEAR(o[3].w, -step / 20, 1e-6f);  // dv/dy
     }
+}
+
+// Furnace through glass: a smooth and a rough (alpha 0.3) dielectric sphere of IOR 1.5 under a
+// constant environment of radiance 1: no absorption, so every pixel is 1 (the radiance scaling
+// by 1/eta^2 on entering is undone on leaving; a lost factor shows at once). The rough sphere
+// loses energy to single scattering at every crossing and internal reflection (about 3% per
+// event from outside at alpha 0.3, more from inside: Bsdf.WhiteFurnaceEnergy), so it is only
+// bounded: never above 1, and measured at 0.85 for the image mean (half the pixels are sky). An interface sphere in front of a diffuse floor lit by
+// a point light must not change the floor at all (shadow rays pass through it).
+TEST(Render, GlassAndInterfaceSpheresConserveRadiance) {
+    Scene s = baseScene(24, {0, -4, 0}, {0, 0, 0}, {0, 0, 1}, 35.0f);
+    SceneMaterial glass;
+    glass.type = SceneMaterial::Type::Dielectric;
+    glass.dielectricEta = 1.5f;
+    addSphere(s, 1.0f, addMaterial(s, glass));
+    addLight(s, SceneLight::Type::Infinite, glm::vec3(1.0f));
+    s.integrator.maxDepth = 100;
+    Image smooth = render(s, 32);
+    ZStats z = zScores(smooth, glm::vec3(1.0f));
+    EXPECT_LT(z.worstZ, 5.0);
+    EXPECT_LT(z.imageZ, 4.0);
+    EXPECT_LT(z.worstExact, 1e-4);
+
+    s.materials.back().alphaX = s.materials.back().alphaY = 0.3f;
+    Image rough = render(s, 32);
+    double mean = 0.0;
+    for (float v : rough.rgb) mean += v / rough.rgb.size();
+    EXPECT_LT(mean, 1.0 + 1e-3);
+    EXPECT_GT(mean, 0.75);
+
+    Scene f = baseScene(16, {0, 0, 4}, {0, 0, 0}, {0, 1, 0}, 20.0f);
+    addQuad(f, 10.0f, 0);
+    addLight(f, SceneLight::Type::Point, glm::vec3(10.0f), {0.3f, 0.2f, 3.0f});
+    f.integrator.maxDepth = 1;
+    Image bare = render(f, 4);
+    SceneMaterial iface;
+    iface.type = SceneMaterial::Type::Interface;
+    SceneMesh bubble = makeSphereMesh(0.5f);
+    for (glm::vec3& p : bubble.positions) p += glm::vec3(0.1f, 0.1f, 1.5f);
+    bubble.material = addMaterial(f, iface);
+    f.meshes.push_back(bubble);
+    Image withBubble = render(f, 4);
+    for (size_t i = 0; i < bare.rgb.size(); ++i) ASSERT_NEAR(withBubble.rgb[i], bare.rgb[i], 1e-4f * bare.rgb[i]) << i;
+}
+
+// Image-wide mean difference of two renders in standard errors.
+double meanDifferenceZ(const Image& a, const Image& b) {
+    double d = 0.0, v = 0.0;
+    for (size_t i = 0; i < a.rgb.size(); ++i) {
+        d += a.rgb[i] - b.rgb[i];
+        v += a.varianceRgb[i] + b.varianceRgb[i];
+    }
+    return v > 0.0 ? std::abs(d) / std::sqrt(v) : (d == 0.0 ? 0.0 : INFINITY);
+}
+
+// Furnace with an area light: a diffuse sphere of albedo 1 inside a two-sided emitting sphere
+// (L = 1, black material): every pixel sees radiance 1, by NEE alone, BSDF sampling alone, and
+// MIS (per-pixel threshold 5 standard errors, image mean 4, as in the furnace test above).
+TEST(Render, AreaLightEnclosureIsOneWithEveryTechnique) {
+    Scene s = baseScene(24, {0, -2.5f, 0}, {0, 0, 0}, {0, 0, 1}, 60.0f);
+    SceneMaterial white, black;
+    white.reflectance = glm::vec3(1.0f);
+    black.reflectance = glm::vec3(0.0f);
+    addSphere(s, 0.8f, addMaterial(s, white));
+    SceneMesh shell = makeSphereMesh(4.0f);
+    shell.material = addMaterial(s, black);
+    shell.emission = glm::vec3(1.0f);
+    shell.twoSided = true;
+    s.meshes.push_back(shell);
+    s.integrator.maxDepth = 50;
+    for (uint32_t mode : {MIS_BOTH, MIS_LIGHT_ONLY, MIS_BSDF_ONLY}) {
+        SCOPED_TRACE("mis mode " + std::to_string(mode));
+        Image img = render(s, 32, 3, mode);
+        ZStats z = zScores(img, glm::vec3(1.0f));
+        EXPECT_LT(z.worstZ, 5.0);
+        EXPECT_LT(z.imageZ, 4.0);
+        EXPECT_LT(z.worstExact, 1e-4);
+    }
+}
+
+// An environment map that is dark but for one bright texel lights a diffuse floor and a rough
+// conductor sphere: MIS, light sampling alone and BSDF sampling alone must agree (image mean
+// within 4 standard errors): each technique is unbiased on its own, so a disagreement is a pdf
+// or weight error in one of them. Over five seed sets the three z values ranged 0.05-3.3 (the
+// per-pixel variance estimates are heavy-tailed here); a 10% error in the environment pdf gave
+// 3.8, 6.9 and 8.0.
+TEST(Render, OneBrightTexelMisAgreesWithEachTechnique) {
+    Scene s = baseScene(24, {0, -4, 1.5f}, {0, 0, 0.5f});
+    SceneMaterial rough;
+    rough.type = SceneMaterial::Type::Conductor;
+    rough.eta = {0.2f, 0.92f, 1.1f};
+    rough.k = {3.9f, 2.45f, 2.14f};
+    rough.alphaX = rough.alphaY = 0.3f;
+    SceneMesh ball = makeSphereMesh(0.6f);
+    for (glm::vec3& p : ball.positions) p += glm::vec3(0, 0, 0.6f);
+    ball.material = addMaterial(s, rough);
+    s.meshes.push_back(ball);
+    addQuad(s, 5.0f, 0);
+    SceneLight env;
+    env.type = SceneLight::Type::Infinite;
+    env.filename = "one-texel";
+    env.width = env.height = 8;  // coarse, so BSDF sampling finds the bright texel often enough
+    env.emission = glm::vec3(1.0f);
+    env.rgb.assign(8 * 8 * 3, 0.02f);
+    for (int c = 0; c < 3; ++c) env.rgb[3 * (2 * 8 + 5) + c] = 40.0f;
+    s.lights.push_back(env);
+    s.integrator.maxDepth = 3;
+    Image mis = render(s, 64, 11, MIS_BOTH), light = render(s, 64, 12, MIS_LIGHT_ONLY), bsdf = render(s, 256, 7, MIS_BSDF_ONLY);
+    RecordProperty("zMisLight", std::to_string(meanDifferenceZ(mis, light)));
+    RecordProperty("zMisBsdf", std::to_string(meanDifferenceZ(mis, bsdf)));
+    EXPECT_LT(meanDifferenceZ(mis, light), 4.0);
+    EXPECT_LT(meanDifferenceZ(mis, bsdf), 4.0);
+    EXPECT_LT(meanDifferenceZ(light, bsdf), 4.0);
+    double meanMis = 0.0;
+    for (float v : mis.rgb) meanMis += v;
+    EXPECT_GT(meanMis / mis.rgb.size(), 0.05) << "the bright texel should light the scene";
 }
 
 // The same scene, seed and device give the same image bit for bit; another seed gives another.

@@ -115,9 +115,13 @@ TEST(Params, UnknownType) {
     EXPECT_TRUE(throwsAt([] { parse("\"colour Kd\" [1 1 1]"); }, "p.pbrt:1:1", "unknown parameter type \"colour\""));
 }
 
-TEST(Params, TextureTypeIsRejected) {
-    EXPECT_TRUE(throwsAt([] { parse("  \"texture reflectance\" \"checks\""); }, "p.pbrt:1:3",
-                         "textures are not supported yet"));
+TEST(Params, TextureType) {
+    ParamList ps = parse("  \"texture reflectance\" \"checks\" \"texture b\" [\"x\" \"y\"]");
+    EXPECT_EQ(ps.getTexture("reflectance"), std::optional<std::string>("checks"));
+    EXPECT_EQ(ps.getTexture("missing"), std::nullopt);
+    EXPECT_TRUE(throwsAt([&] { ps.getTexture("b"); }, "p.pbrt:1:34", "takes 1 value, got 2"));
+    EXPECT_TRUE(throwsAt([&] { ps.getFloat("reflectance"); }, "p.pbrt:1:3", "must be float, got texture"));
+    EXPECT_TRUE(throwsAt([] { parse("\"texture c\" 1"); }, "p.pbrt:1:13", "expected a string"));
 }
 
 TEST(Params, DuplicateName) {

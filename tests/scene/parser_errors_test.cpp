@@ -39,9 +39,8 @@ TEST(ParserErrors, UnknownDirective) {
 }
 
 TEST(ParserErrors, UnsupportedDirectives) {
-    for (const char* d : {"AreaLightSource", "MakeNamedMedium", "MediumInterface", "Texture", "ObjectBegin",
-                          "ObjectEnd", "ObjectInstance", "ReverseOrientation", "CoordinateSystem",
-                          "CoordSysTransform", "TransformBegin", "TransformEnd", "ColorSpace", "Option",
+    for (const char* d : {"MakeNamedMedium", "MediumInterface", "ObjectBegin", "ObjectEnd", "ObjectInstance",
+                          "CoordinateSystem", "CoordSysTransform", "TransformBegin", "TransformEnd", "ColorSpace", "Option",
                           "Attribute", "TransformTimes", "ActiveTransform", "Accelerator", "Import"}) {
         EXPECT_TRUE(failsAt(W + "   " + d + " \"x\"", "e.pbrt:2:4", std::string("unsupported directive \"") + d + "\""))
             << d;
@@ -290,8 +289,10 @@ TEST(ParserErrors, MissingSceneFile) {
 // --- Materials -----------------------------------------------------------------------------------
 
 TEST(ParserErrors, MaterialTypes) {
-    EXPECT_TRUE(failsAt(W + "Material \"plastic\"", "e.pbrt:2:10", "unknown material \"plastic\" (supported: diffuse, conductor)"));
-    EXPECT_TRUE(failsAt(W + "Material \"dielectric\" \"float eta\" 1.5", "e.pbrt:2:10", "unsupported material \"dielectric\""));
+    EXPECT_TRUE(failsAt(W + "Material \"plastic\"", "e.pbrt:2:10",
+                        "unknown material \"plastic\" (supported: diffuse, conductor, dielectric, interface)"));
+    EXPECT_TRUE(failsAt(W + "Material \"thindielectric\" \"float eta\" 1.5", "e.pbrt:2:10",
+                        "unsupported material \"thindielectric\""));
 }
 
 TEST(ParserErrors, MaterialUnknownParameter) {
@@ -305,9 +306,42 @@ TEST(ParserErrors, NormalMapRejected) {
                         "normal maps are not supported yet"));
 }
 
-TEST(ParserErrors, TextureParameterRejected) {
-    EXPECT_TRUE(failsAt(W + "Material \"diffuse\" \"texture reflectance\" \"checks\"", "e.pbrt:2:20",
-                        "textures are not supported yet"));
+TEST(ParserErrors, TextureOnlyForDiffuseReflectance) {
+    EXPECT_TRUE(failsAt(W + "Material \"conductor\" \"texture reflectance\" \"checks\"", "e.pbrt:2:22",
+                        "textures are only supported for diffuse reflectance (parameter \"reflectance\" of Material \"conductor\")"));
+    EXPECT_TRUE(failsAt(W + "Material \"diffuse\" \"texture roughness\" \"checks\"", "e.pbrt:2:20",
+                        "textures are only supported for diffuse reflectance"));
+    EXPECT_TRUE(failsAt(W + "MakeNamedMaterial \"m\" \"string type\" \"dielectric\" \"texture eta\" \"t\"", "e.pbrt:2:50",
+                        "textures are only supported for diffuse reflectance"));
+}
+
+TEST(ParserErrors, UndefinedTexture) {
+    // Located at the name; reported once the whole file is read (it may be defined later).
+    EXPECT_TRUE(failsAt(W + "Material \"diffuse\" \"texture reflectance\" \"checks\"\nShape \"sphere\"", "e.pbrt:2:42",
+                        "undefined texture \"checks\""));
+}
+
+TEST(ParserErrors, DielectricEtaMustBeAPositiveFloat) {
+    EXPECT_TRUE(failsAt(W + "Material \"dielectric\" \"spectrum eta\" \"glass-BK7\"", "e.pbrt:2:23",
+                        "parameter \"eta\" of Material \"dielectric\" is spectrum: kettle renders RGB and needs a float eta"));
+    EXPECT_TRUE(failsAt(W + "Material \"dielectric\" \"rgb eta\" [1.5 1.5 1.5]", "e.pbrt:2:23", "is rgb: kettle renders RGB"));
+    EXPECT_TRUE(failsAt(W + "Material \"dielectric\" \"float eta\" 0", "e.pbrt:2:23", "must be > 0"));
+    EXPECT_TRUE(failsAt(W + "Material \"dielectric\" \"float eta\" -1.5", "e.pbrt:2:23", "must be > 0"));
+    EXPECT_TRUE(failsAt(W + "Material \"dielectric\" \"float eta\" 1e-60", "e.pbrt:2:23", "must be > 0"));  // 0 as float
+    EXPECT_TRUE(failsAt(W + "Material \"dielectric\" \"float eta\" [1.5 1.6]", "e.pbrt:2:23", "takes 1 value, got 2"));
+}
+
+TEST(ParserErrors, DielectricRoughnessChecks) {
+    EXPECT_TRUE(failsAt(W + "Material \"dielectric\" \"float roughness\" -1", "e.pbrt:2:23", "must be >= 0"));
+    EXPECT_TRUE(failsAt(W + "Material \"dielectric\" \"float uroughness\" 0.1 \"float vroughness\" 0.1 \"float roughness\" 0.1",
+                        "e.pbrt:2:69", "uroughness and vroughness override it"));
+    EXPECT_TRUE(failsAt(W + "Material \"dielectric\" \"rgb reflectance\" [1 1 1]", "e.pbrt:2:23",
+                        "unknown parameter \"reflectance\" for Material \"dielectric\""));
+}
+
+TEST(ParserErrors, InterfaceTakesNoParameters) {
+    EXPECT_TRUE(failsAt(W + "Material \"interface\" \"float eta\" 1", "e.pbrt:2:22",
+                        "unknown parameter \"eta\" for Material \"interface\""));
 }
 
 TEST(ParserErrors, ConductorReflectanceAndEta) {
@@ -439,9 +473,26 @@ TEST(ParserErrors, LightTypes) {
     EXPECT_TRUE(failsAt(W + "LightSource \"sun\"", "e.pbrt:2:13", "unknown light \"sun\" (supported: point, distant, infinite)"));
 }
 
-TEST(ParserErrors, InfiniteLightImageRejected) {
-    EXPECT_TRUE(failsAt(W + "LightSource \"infinite\" \"string filename\" \"sky.exr\"", "e.pbrt:2:24",
-                        "environment map images are not supported yet"));
+TEST(ParserErrors, InfiniteLightImageMissing) {
+    EXPECT_TRUE(failsAt(W + "  LightSource \"infinite\" \"string filename\" \"sky.exr\"", "e.pbrt:2:3",
+                        "cannot read image \"sky.exr\": no such file"));
+}
+
+TEST(ParserErrors, AreaLight) {
+    const std::string A = "AreaLightSource \"diffuse\" ";
+    EXPECT_TRUE(failsAt(W + "AreaLightSource \"spot\"", "e.pbrt:2:17", "unknown area light \"spot\" (supported: diffuse)"));
+    EXPECT_TRUE(failsAt(W + A + "\"float power\" 10", "e.pbrt:2:27",
+                        "unsupported parameter \"power\" of AreaLightSource \"diffuse\" (give L and scale)"));
+    EXPECT_TRUE(failsAt(W + A + "\"string filename\" \"e.png\"", "e.pbrt:2:27",
+                        "unsupported parameter \"filename\" of AreaLightSource \"diffuse\""));
+    EXPECT_TRUE(failsAt(W + A + "\"rgb L\" [1 -1 1]", "e.pbrt:2:38", "negative value"));
+    EXPECT_TRUE(failsAt(W + A + "\"float scale\" -1", "e.pbrt:2:27", "must be >= 0"));
+    EXPECT_TRUE(failsAt(W + A + "\"float twosided\" 1", "e.pbrt:2:27", "must be bool, got float"));
+    EXPECT_TRUE(failsAt(W + A + "\"rgb Le\" [1 1 1]", "e.pbrt:2:27", "unknown parameter \"Le\" for AreaLightSource \"diffuse\""));
+    EXPECT_TRUE(failsAt(W + " " + A + "\"rgb L\" [1e30 1 1] \"float scale\" 1e30", "e.pbrt:2:2", "emission is not finite"));
+    EXPECT_TRUE(failsAt("AreaLightSource \"diffuse\"", "e.pbrt:1:1", "only allowed after WorldBegin"));
+    EXPECT_TRUE(failsAt("ReverseOrientation", "e.pbrt:1:1", "only allowed after WorldBegin"));
+    EXPECT_TRUE(failsAt(W + "ReverseOrientation \"x\"", "e.pbrt:2:20", "expected a directive, got string \"x\""));
 }
 
 TEST(ParserErrors, LightPowerMustBePositive) {

@@ -390,6 +390,38 @@ TEST(Parser, ConductorReflectanceGivesEtaOneAndK) {
     EXPECT_GT(s.materials[2].k.r, 100.0f);
 }
 
+TEST(Parser, DielectricDefaults) {
+    Scene s = parse("WorldBegin\nMaterial \"dielectric\"");
+    const SceneMaterial& m = s.materials[1];
+    EXPECT_EQ(m.type, SceneMaterial::Type::Dielectric);
+    EXPECT_EQ(m.dielectricEta, 1.5f);
+    EXPECT_EQ(m.alphaX, 0.0f);
+    EXPECT_EQ(m.alphaY, 0.0f);
+}
+
+TEST(Parser, DielectricEtaAndRoughnessAsTheConductor) {
+    Scene s = parse("WorldBegin\nMaterial \"dielectric\" \"float eta\" 1.33 \"float roughness\" 0.25\n"
+                    "Material \"dielectric\" \"float uroughness\" 0.04 \"float vroughness\" 0.16\n"
+                    "Material \"dielectric\" \"float roughness\" 0.3 \"bool remaproughness\" false\n"
+                    "Material \"dielectric\" \"float uroughness\" 0.09\n");
+    EXPECT_EQ(s.materials[1].dielectricEta, 1.33f);
+    EXPECT_FLOAT_EQ(s.materials[1].alphaX, 0.5f);  // sqrt(roughness)
+    EXPECT_FLOAT_EQ(s.materials[1].alphaY, 0.5f);
+    EXPECT_FLOAT_EQ(s.materials[2].alphaX, 0.2f);
+    EXPECT_FLOAT_EQ(s.materials[2].alphaY, 0.4f);
+    EXPECT_FLOAT_EQ(s.materials[3].alphaX, 0.3f);
+    EXPECT_FLOAT_EQ(s.materials[3].alphaY, 0.3f);
+    EXPECT_FLOAT_EQ(s.materials[4].alphaX, 0.3f);  // vroughness falls back to roughness = 0
+    EXPECT_FLOAT_EQ(s.materials[4].alphaY, 0.0f);
+}
+
+TEST(Parser, InterfaceMaterial) {
+    Scene s = parse("WorldBegin\nMakeNamedMaterial \"gap\" \"string type\" \"interface\"\nMaterial \"interface\"");
+    EXPECT_EQ(s.materials[1].type, SceneMaterial::Type::Interface);
+    EXPECT_EQ(s.materials[1].name, "gap");
+    EXPECT_EQ(s.materials[2].type, SceneMaterial::Type::Interface);
+}
+
 TEST(Parser, NamedMaterials) {
     Scene s = parse("WorldBegin\n"
                     "MakeNamedMaterial \"gold\" \"string type\" \"conductor\" \"spectrum eta\" \"metal-Au-eta\"\n"
@@ -470,6 +502,26 @@ TEST(Parser, MirroringTransformReversesWinding) {
     // Unmirrored, the triangle (1,0,0) (0,1,0) (0,0,1) faces (1,1,1); mirrored in x, pbrt's normal
     // is the mirror image (-1,1,1): the front stays the front.
     EXPECT_GT(glm::dot(n, glm::vec3(-1, 1, 1)), 0.0f);
+}
+
+TEST(Parser, ReverseOrientationReversesWindingAndNormals) {
+    Scene s = parse("WorldBegin\nAttributeBegin\nReverseOrientation\n"
+                    "Shape \"trianglemesh\" \"point3 P\" [1 0 0  0 1 0  0 0 1] \"normal N\" [1 1 1  1 1 1  1 1 1]\n"
+                    "AttributeEnd\n"
+                    "Shape \"trianglemesh\" \"point3 P\" [1 0 0  0 1 0  0 0 1]\n");
+    EXPECT_EQ(s.meshes[0].indices, (std::vector<uint32_t>{0, 2, 1}));
+    expectNear(s.meshes[0].normals[0], -glm::normalize(glm::vec3(1, 1, 1)));  // pbrt-v4 flips them too
+    EXPECT_EQ(s.meshes[1].indices, (std::vector<uint32_t>{0, 1, 2}));       // restored by AttributeEnd
+}
+
+TEST(Parser, ReverseOrientationAndMirroringCancel) {
+    // The winding encodes reverseOrientation XOR swapsHandedness, as pbrt-v4's normal flip.
+    EXPECT_EQ(parse(triangle("ReverseOrientation\nScale -1 1 1")).meshes[0].indices, (std::vector<uint32_t>{0, 1, 2}));
+    EXPECT_EQ(parse(triangle("ReverseOrientation\nReverseOrientation")).meshes[0].indices,
+              (std::vector<uint32_t>{0, 1, 2}));
+    // A reversed sphere's normals point inward.
+    Scene s = parse("WorldBegin\nReverseOrientation\nShape \"sphere\"");
+    expectNear(s.meshes[0].normals[0], -s.meshes[0].positions[0]);
 }
 
 TEST(Parser, Sphere) {
@@ -563,6 +615,71 @@ TEST(Parser, InfiniteLightIlluminance) {
     // A constant L gives an upward surface pi * Y(L).
     Scene s = parse("WorldBegin\nLightSource \"infinite\" \"float illuminance\" 5");
     EXPECT_NEAR(3.14159265f * luminance(s.lights[0].emission), 5.0f, 1e-4f);
+}
+
+TEST(Parser, InfiniteLightTakesTheCurrentTransform) {
+    Scene s = parse("WorldBegin\nTranslate 1 2 3\nLightSource \"infinite\"");
+    expectNear(glm::vec3(s.lights[0].worldFromLight[3]), glm::vec3(1, 2, 3));
+    EXPECT_TRUE(s.lights[0].filename.empty());
+    EXPECT_TRUE(s.lights[0].rgb.empty());
+}
+
+// --- Area lights ---------------------------------------------------------------------------------
+
+TEST(Parser, AreaLightDefaultsAndGraphicsState) {
+    Scene s = parse("WorldBegin\n"
+                    "Shape \"sphere\"\n"
+                    "AttributeBegin\n"
+                    "  AreaLightSource \"diffuse\"\n"
+                    "  Shape \"sphere\"\n"
+                    "  AttributeBegin\n"
+                    "    AreaLightSource \"diffuse\" \"rgb L\" [1 2 3] \"float scale\" 2 \"bool twosided\" true\n"
+                    "    Shape \"trianglemesh\" \"point3 P\" [1 0 0  0 1 0  0 0 1]\n"
+                    "  AttributeEnd\n"
+                    "  Shape \"sphere\"\n"
+                    "AttributeEnd\n"
+                    "Shape \"sphere\"\n");
+    ASSERT_EQ(s.meshes.size(), 5u);
+    EXPECT_EQ(s.meshes[0].emission, glm::vec3(0.0f));  // before any area light
+    EXPECT_EQ(s.meshes[1].emission, glm::vec3(1.0f));  // L defaults to 1
+    EXPECT_FALSE(s.meshes[1].twoSided);
+    EXPECT_EQ(s.meshes[2].emission, glm::vec3(2, 4, 6));
+    EXPECT_TRUE(s.meshes[2].twoSided);
+    EXPECT_EQ(s.meshes[3].emission, glm::vec3(1.0f));  // the outer one again
+    EXPECT_FALSE(s.meshes[3].twoSided);
+    EXPECT_EQ(s.meshes[4].emission, glm::vec3(0.0f));
+    EXPECT_TRUE(s.lights.empty());  // area lights live on their meshes
+    EXPECT_TRUE(s.warnings.empty());
+}
+
+TEST(Parser, AreaLightSpectraAndZero) {
+    Scene s = parse("WorldBegin\nAreaLightSource \"diffuse\" \"blackbody L\" 3000 \"float scale\" 5\nShape \"sphere\"\n"
+                    "AreaLightSource \"diffuse\" \"spectrum L\" [300 2 800 2]\nShape \"sphere\"\n"
+                    "AreaLightSource \"diffuse\" \"rgb L\" [0 0 0]\nShape \"sphere\"\n");
+    EXPECT_FLOAT_EQ(s.meshes[0].emission.r, 5.0f);  // blackbody normalised to max 1, then scaled
+    expectNear(s.meshes[1].emission, glm::vec3(2.0f));
+    EXPECT_EQ(s.meshes[2].emission, glm::vec3(0.0f));  // allowed: not a light
+}
+
+TEST(Parser, AreaLightWithReverseOrientationEmitsTheOtherWay) {
+    // One-sided emission leaves on the side of cross(p1 - p0, p2 - p0).
+    Scene s = parse(triangle("AreaLightSource \"diffuse\"\nReverseOrientation"));
+    const SceneMesh& m = s.meshes[0];
+    glm::vec3 p0 = m.positions[m.indices[0]], p1 = m.positions[m.indices[1]], p2 = m.positions[m.indices[2]];
+    EXPECT_LT(glm::dot(glm::cross(p1 - p0, p2 - p0), glm::vec3(1, 1, 1)), 0.0f);
+    EXPECT_EQ(m.emission, glm::vec3(1.0f));
+}
+
+TEST(Parser, AreaLightOnAnInterfaceIsDroppedWithAWarning) {
+    // pbrt-v4 makes no area light for a shape with the interface material; named ones too.
+    Scene s = parse("WorldBegin\nAreaLightSource \"diffuse\"\nMaterial \"interface\"\n Shape \"sphere\"\n"
+                    "NamedMaterial \"later\"\nShape \"sphere\"\n"
+                    "MakeNamedMaterial \"later\" \"string type\" \"interface\"\n");
+    EXPECT_EQ(s.meshes[0].emission, glm::vec3(0.0f));
+    EXPECT_EQ(s.meshes[1].emission, glm::vec3(0.0f));
+    ASSERT_EQ(s.warnings.size(), 2u);
+    EXPECT_EQ(s.warnings[0], "t.pbrt:4:2: area light ignored: the shape's material is \"interface\"");
+    EXPECT_EQ(s.warnings[1].rfind("t.pbrt:6:1: ", 0), 0u);
 }
 
 // --- Everything together -------------------------------------------------------------------------

@@ -1,6 +1,16 @@
 // The materials' BSDFs, in the local shading frame with wo.z > 0 (the caller flips the frame to
 // the side wo is on, so every BSDF responds from both sides, as in pbrt-v4).
-// bsdf_eval returns f (no cosine) and the solid-angle pdf bsdf_sample would have had.
+//
+// Interface
+//   bsdf_eval(m, wo, wi, entering, &pdf): f (no cosine) and the solid-angle pdf bsdf_sample would
+//     have had for wi. wi.z > 0 is a reflection, wi.z < 0 a transmission (dielectric only).
+//   bsdf_sample(m, wo, entering, uc, u, &s): one direction from the 1D number uc (lobe choice) and
+//     the 2D number u (direction within the lobe).
+//   entering: wo is on the side the geometric normal points to (the outside). Only dielectrics
+//     use it: the relative IOR of a crossing is eta.x when entering, 1 / eta.x when leaving.
+//   We trace radiance: a transmitted f (and so the weight) includes the non-symmetric factor
+//   1 / eta^2, eta = BsdfSample.eta = n(wi side) / n(wo side). Reflection: f(wo, wi) = f(wi, wo);
+//   transmission: f(wo, wi) / n(wo side)^2 = f(wi, wo) / n(wi side)^2.
 #ifndef KETTLE_BSDF_CL
 #define KETTLE_BSDF_CL
 
@@ -8,15 +18,28 @@
 #include "common/math.cl"
 #include "bsdf/microfacet.cl"
 #include "bsdf/fresnel.cl"
+#include "bsdf/dielectric.cl"
 
 typedef struct {
-    float3 wi;      // sampled direction (local)
-    float3 weight;  // f |cos wi| / pdf
-    float pdf;      // solid angle; for delta lobes the discrete probability (1)
+    float3 wi;            // sampled direction (local); wi.z < 0 exactly when is_transmission
+    float3 weight;        // f |cos wi| / pdf, radiance (transmission: includes 1 / eta^2)
+    float pdf;            // solid angle; for delta lobes the discrete probability of the lobe
+    float eta;            // relative IOR crossed, n(wi side) / n(wo side); 1 when not transmitted
     bool is_delta;
+    bool is_transmission; // wi is on the other side of the surface
 } BsdfSample;
 
+// Relative IOR of a transmission from wo's side; a non-physical eta (<= 0, NaN) passes through.
+inline float dielectric_oriented_eta(__global const Material* m, bool entering) {
+    float eta = m->eta.x;
+    if (!(eta > 0.0f) || !isfinite(eta)) return 1.0f;
+    return entering ? eta : 1.0f / eta;
+}
+
 inline bool bsdf_is_delta(__global const Material* m) {
+    if (m->type == MATERIAL_INTERFACE) return true;
+    if (m->type == MATERIAL_DIELECTRIC)
+        return dielectric_is_delta(dielectric_oriented_eta(m, true), m->alpha_x, m->alpha_y);
     return m->type == MATERIAL_CONDUCTOR && ggx_is_smooth(m->alpha_x, m->alpha_y);
 }
 
@@ -25,14 +48,21 @@ inline float3 sample_cosine_hemisphere(float2 u) {
     return (float3)(r * cos(phi), r * sin(phi), safe_sqrt(1.0f - u.x));
 }
 
-inline float3 bsdf_eval(__global const Material* m, float3 wo, float3 wi, float* pdf) {
+inline float3 bsdf_eval(__global const Material* m, float3 wo, float3 wi, bool entering, float* pdf) {
     *pdf = 0.0f;
-    if (wi.z <= 0.0f || wo.z <= 0.0f) return (float3)(0.0f);  // both are reflection-only
+    if (!(wo.z > 0.0f)) return (float3)(0.0f);
+    if (m->type == MATERIAL_INTERFACE) return (float3)(0.0f);
+    float ax = m->alpha_x, ay = m->alpha_y;
+    if (m->type == MATERIAL_DIELECTRIC) {
+        float eta = dielectric_oriented_eta(m, entering);
+        if (dielectric_is_delta(eta, ax, ay)) return (float3)(0.0f);
+        return (float3)(dielectric_eval_rough(wo, wi, eta, ax, ay, pdf));
+    }
+    if (wi.z <= 0.0f) return (float3)(0.0f);  // diffuse and conductor are reflection-only
     if (m->type == MATERIAL_DIFFUSE) {
         *pdf = wi.z * INV_PI_F;
         return m->reflectance.xyz * INV_PI_F;
     }
-    float ax = m->alpha_x, ay = m->alpha_y;
     if (ggx_is_smooth(ax, ay)) return (float3)(0.0f);
     float3 wm = wo + wi;
     float len2 = dot(wm, wm);
@@ -44,8 +74,18 @@ inline float3 bsdf_eval(__global const Material* m, float3 wo, float3 wi, float*
     return f * (d * ggx_g(wo, wi, ax, ay) / (4.0f * wo.z * wi.z));
 }
 
-inline bool bsdf_sample(__global const Material* m, float3 wo, float2 u, BsdfSample* s) {
-    if (wo.z <= 0.0f) return false;
+inline bool bsdf_sample(__global const Material* m, float3 wo, bool entering, float uc, float2 u, BsdfSample* s) {
+    if (!(wo.z > 0.0f)) return false;
+    s->eta = 1.0f;
+    s->is_transmission = false;
+    if (m->type == MATERIAL_INTERFACE) {
+        s->wi = -wo;
+        s->pdf = 1.0f;
+        s->weight = (float3)(1.0f);
+        s->is_delta = true;
+        s->is_transmission = true;
+        return true;
+    }
     if (m->type == MATERIAL_DIFFUSE) {
         s->wi = sample_cosine_hemisphere(u);
         if (s->wi.z <= 0.0f) return false;
@@ -55,6 +95,22 @@ inline bool bsdf_sample(__global const Material* m, float3 wo, float2 u, BsdfSam
         return true;
     }
     float ax = m->alpha_x, ay = m->alpha_y;
+    if (m->type == MATERIAL_DIELECTRIC) {
+        float eta = dielectric_oriented_eta(m, entering);
+        float w;
+        bool transmission;
+        if (dielectric_is_delta(eta, ax, ay)) {
+            dielectric_sample_smooth(wo, eta, uc, &s->wi, &s->pdf, &w, &transmission);
+            s->is_delta = true;
+        } else {
+            if (!dielectric_sample_rough(wo, eta, ax, ay, uc, u, &s->wi, &s->pdf, &w, &transmission)) return false;
+            s->is_delta = false;
+        }
+        s->weight = (float3)(w);
+        s->is_transmission = transmission;
+        s->eta = transmission ? eta : 1.0f;
+        return true;
+    }
     if (ggx_is_smooth(ax, ay)) {
         s->wi = (float3)(-wo.x, -wo.y, wo.z);
         s->pdf = 1.0f;

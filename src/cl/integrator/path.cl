@@ -1,6 +1,8 @@
-// Unidirectional path tracer: next-event estimation at every non-delta vertex, BSDF sampling to
-// continue, MIS (power heuristic) between the two wherever both can reach a light (infinite
-// lights), Russian roulette. maxdepth counts scattering events as in pbrt-v4.
+// Unidirectional path tracer: next-event estimation at every non-delta vertex (one light, chosen
+// in proportion to power), BSDF sampling to continue, MIS (power heuristic) between the two
+// wherever both can reach a light (infinite and area lights), Russian roulette. maxdepth counts
+// scattering events as in pbrt-v4. params->mis_mode can switch either technique off (tests,
+// charts).
 #ifndef KETTLE_INTEGRATOR_PATH_CL
 #define KETTLE_INTEGRATOR_PATH_CL
 
@@ -13,6 +15,10 @@
 #include "bsdf/bsdf.cl"
 #include "light/lights.cl"
 
+// Vertices an interface material may add to a path beyond max_depth (they do not scatter, so
+// they do not count as depth; the cap keeps a ray between stacked interfaces from looping).
+#define PATH_MAX_PASS_THROUGH 64u
+
 typedef struct {
     __global const RenderParams* params;
     __global const BvhNode* nodes;
@@ -20,14 +26,53 @@ typedef struct {
     __global const TriangleInfo* infos;
     __global const Vertex* verts;
     __global const Material* materials;
-    __global const Light* lights;
+    __global const int* tri_light;  // BVH order: the triangle's light, or -1
+    LightSet lights;
 } SceneView;
 
+inline LightSet light_set_make(__global const RenderParams* p, __global const Light* lights,
+                               __global const float* light_cdf, __global const float4* env_texels,
+                               __global const float* env_dist) {
+    LightSet ls;
+    ls.lights = lights;
+    ls.cdf = light_cdf;
+    ls.count = p->light_count;
+    ls.env_index = p->env_light_index;
+    ls.env_constant = p->env_radiance.xyz;
+    ls.env.texels = env_texels;
+    ls.env.dist = env_dist;
+    ls.env.width = p->env_width;
+    ls.env.height = p->env_height;
+    ls.env.mapping = p->env_mapping;
+    for (int i = 0; i < 3; ++i) ls.env.light_from_world[i] = p->env_light_from_world[i];
+    return ls;
+}
+
+// MIS weight of a light reached by BSDF sampling (pdfs in solid angle, light's with selection).
+inline float path_bsdf_hit_weight(uint mis_mode, bool prev_delta, float bsdf_pdf, float light_pdf) {
+    if (prev_delta || mis_mode == MIS_BSDF_ONLY) return 1.0f;
+    if (mis_mode == MIS_LIGHT_ONLY) return 0.0f;
+    return power_heuristic(bsdf_pdf, light_pdf);
+}
+
+// Shadow rays pass through interface surfaces (media boundaries that do not scatter). Any hit
+// first; only when that hit is an interface, step through the hits nearest first (at most
+// PATH_MAX_PASS_THROUGH of them) to see whether anything opaque lies before the light.
 inline bool scene_occluded(const SceneView* sc, float3 o, float3 d, float dist, uint* rays) {
-    *rays += 1u;
     float tmax = isfinite(dist) ? dist * (1.0f - 1e-4f) : INFINITY;
+    *rays += 1u;
     Hit h = bvh_traverse(sc->nodes, sc->tris, o, d, 0.0f, tmax, true);
-    return h.prim != ~0u;
+    if (h.prim == ~0u) return false;
+    if (sc->materials[sc->infos[h.prim].material].type != MATERIAL_INTERFACE) return true;
+    float tmin = 0.0f;
+    for (uint k = 0; k < PATH_MAX_PASS_THROUGH; ++k) {
+        *rays += 1u;
+        h = bvh_traverse(sc->nodes, sc->tris, o, d, tmin, tmax, false);
+        if (h.prim == ~0u) return false;
+        if (sc->materials[sc->infos[h.prim].material].type != MATERIAL_INTERFACE) return true;
+        tmin = h.t * (1.0f + 1e-5f) + 1e-6f;  // past this interface
+    }
+    return true;  // a stack of interfaces too deep to follow: call it blocked
 }
 
 // *rays counts every ray traced (closest hit and shadow), for the rays/s figure.
@@ -35,49 +80,78 @@ inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
     __global const RenderParams* prm = sc->params;
     float3 L = (float3)(0.0f);
     float3 beta = (float3)(1.0f);
+    float eta_scale = 1.0f;  // product of eta^2 over transmissions: Russian roulette ignores the
+                             // 1/eta^2 radiance scaling (pbrt-v4's rule)
     bool prev_delta = true;  // the camera ray counts as a delta "bounce": no MIS for what it sees
     float prev_pdf = 0.0f;
-    float light_select_pdf = prm->light_count > 0 ? 1.0f / (float)prm->light_count : 0.0f;
+    float3 prev_p = ray.o;
+    const LightSet* lset = &sc->lights;
+    uint depth = 0;  // scattering events so far
 
-    for (uint depth = 0;; ++depth) {
-        rng_start_bounce(rng, depth);
+    // `vertex` keys the random numbers; it advances at every hit, scattering or not.
+    for (uint vertex = 0; vertex < prm->max_depth + PATH_MAX_PASS_THROUGH + 1u; ++vertex) {
+        rng_start_bounce(rng, vertex);
         Hit h = bvh_traverse(sc->nodes, sc->tris, ray.o, ray.d, 0.0f, INFINITY, false);
         *rays += 1u;
         if (h.prim == ~0u) {
-            if (prm->env_light_index != ~0u) {
-                float w = prev_delta ? 1.0f
-                                     : power_heuristic(prev_pdf, light_select_pdf * light_infinite_pdf());
-                L += beta * prm->env_radiance.xyz * w;
+            if (lset->env_index != ~0u) {
+                float light_pdf = lset->lights[lset->env_index].select_pdf * light_env_pdf(lset, ray.d);
+                float w = path_bsdf_hit_weight(prm->mis_mode, prev_delta, prev_pdf, light_pdf);
+                if (w > 0.0f) L += beta * light_env_radiance(lset, ray.d) * w;
             }
             break;
         }
-        if (depth == prm->max_depth) break;
 
         SurfaceHit sh = surface_from_hit(sc->tris, sc->infos, sc->verts, h, &ray);
+        int li_hit = sc->tri_light[h.prim];
+        if (li_hit >= 0) {  // emission counts even at the last vertex (pbrt-v4's order)
+            __global const Light* l = &lset->lights[li_hit];
+            float3 Le = light_triangle_emitted(l, ray.d);
+            if (max_component(Le) > 0.0f) {
+                float light_pdf = l->select_pdf * light_triangle_pdf(l, prev_p, sh.p);
+                float w = path_bsdf_hit_weight(prm->mis_mode, prev_delta, prev_pdf, light_pdf);
+                L += beta * Le * w;
+            }
+        }
+
         __global const Material* m = &sc->materials[sh.material];
+        if (m->type == MATERIAL_INTERFACE) {
+            // No scattering: continue the same ray beyond the surface (pbrt-v4 skips it too).
+            ray.o = surface_offset_origin(sh.p, sh.ng, ray.d);
+            ray.has_differentials = false;
+            continue;
+        }
+        if (depth == prm->max_depth) break;
+        ++depth;
+
         float3 wo_world = -ray.d;
+        // The outside is where the (winding or shading-normal aligned) geometric normal points.
+        bool entering = dot(wo_world, sh.ng) > 0.0f;
         // Face the frame toward wo: every BSDF responds from both sides.
-        if (dot(wo_world, sh.ng) < 0.0f) { sh.ng = -sh.ng; sh.ns = -sh.ns; }
+        if (!entering) { sh.ng = -sh.ng; sh.ns = -sh.ns; }
         if (dot(wo_world, sh.ns) <= 0.0f) sh.ns = sh.ng;  // shading normal turned away: use ng
         Frame frame = frame_from_normal_tangent(sh.ns, sh.dpdu);
         float3 wo = frame_to_local(frame, wo_world);
 
-        // Next-event estimation: one light, chosen uniformly.
+        // Next-event estimation: one light, chosen in proportion to power.
         float u_select = rng_next(rng);
         float2 u_light = rng_next2(rng);
-        if (prm->light_count > 0 && !bsdf_is_delta(m)) {
-            uint li = min((uint)(u_select * (float)prm->light_count), prm->light_count - 1u);
+        if (lset->count > 0 && !bsdf_is_delta(m)) {
+            uint li = light_select(lset, u_select);
+            __global const Light* light = &lset->lights[li];
+            bool delta_light = light->type == LIGHT_POINT || light->type == LIGHT_DISTANT;
             LightSample ls;
-            if (light_sample(&sc->lights[li], sh.p, u_light, &ls) && max_component(ls.radiance) > 0.0f) {
+            if ((delta_light || prm->mis_mode != MIS_BSDF_ONLY) && light->select_pdf > 0.0f &&
+                light_sample(lset, light, sh.p, u_light, &ls) && max_component(ls.radiance) > 0.0f) {
                 float3 wi = frame_to_local(frame, ls.wi);
                 float bsdf_pdf;
-                float3 f = bsdf_eval(m, wo, wi, &bsdf_pdf);
-                // Light arriving from below the geometric surface cannot reach the shaded side.
-                if (max_component(f) > 0.0f && dot(ls.wi, sh.ng) > 0.0f) {
+                float3 f = bsdf_eval(m, wo, wi, entering, &bsdf_pdf);
+                // The shading and geometric normals must agree on which side the light is.
+                if (max_component(f) > 0.0f && (dot(ls.wi, sh.ng) > 0.0f) == (wi.z > 0.0f)) {
                     float3 o = surface_offset_origin(sh.p, sh.ng, ls.wi);
                     if (!scene_occluded(sc, o, ls.wi, ls.distance, rays)) {
-                        float pdf = light_select_pdf * ls.pdf;
-                        float w = ls.is_delta ? 1.0f : power_heuristic(pdf, bsdf_pdf);
+                        float pdf = light->select_pdf * ls.pdf;
+                        float w = (ls.is_delta || prm->mis_mode == MIS_LIGHT_ONLY) ? 1.0f : power_heuristic(pdf, bsdf_pdf);
                         L += beta * f * fabs(wi.z) * ls.radiance * (w / pdf);
                     }
                 }
@@ -86,18 +160,22 @@ inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
 
         // Continue by sampling the BSDF.
         BsdfSample bs;
-        if (!bsdf_sample(m, wo, rng_next2(rng), &bs)) break;
+        float u_lobe = rng_next(rng);
+        if (!bsdf_sample(m, wo, entering, u_lobe, rng_next2(rng), &bs)) break;
         float3 wi_world = frame_to_world(frame, bs.wi);
-        if (dot(wi_world, sh.ng) <= 0.0f) break;  // shading normal sent it into the surface
+        // The shading normal may send a direction to the wrong side of the geometry: end it.
+        if ((dot(wi_world, sh.ng) > 0.0f) != (bs.wi.z > 0.0f)) break;
         beta *= bs.weight;
+        if (bs.is_transmission) eta_scale *= bs.eta * bs.eta;
         prev_delta = bs.is_delta;
         prev_pdf = bs.pdf;
+        prev_p = sh.p;
 
         // Russian roulette (pbrt-v4 rule): once past the second bounce, survive with max(beta).
-        float beta_max = max_component(beta);
-        if (!(beta_max > 0.0f)) break;
-        if (beta_max < 1.0f && depth > 1) {
-            float q = fmax(0.0f, 1.0f - beta_max);
+        float rr_beta = max_component(beta) * eta_scale;
+        if (!(max_component(beta) > 0.0f)) break;
+        if (rr_beta < 1.0f && depth > 2) {
+            float q = fmax(0.0f, 1.0f - rr_beta);
             if (rng_next(rng) < q) break;
             beta /= 1.0f - q;
         }

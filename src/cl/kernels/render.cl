@@ -15,12 +15,15 @@
 __kernel void render_megakernel(__global const RenderParams* params, __global const BvhNode* nodes,
                                 __global const Triangle* tris, __global const TriangleInfo* infos,
                                 __global const Vertex* verts, __global const Material* materials,
-                                __global const Light* lights, __global float4* accum,
+                                __global const int* tri_light, __global const Light* lights,
+                                __global const float* light_cdf, __global const float4* env_texels,
+                                __global const float* env_dist, __global float4* accum,
                                 __global float4* accum_sq, __global uint* counters) {
     uint pixel = get_global_id(0);
     if (pixel >= params->width * params->height) return;
     uint px = pixel % params->width, py = pixel / params->width;
-    SceneView sc = {params, nodes, tris, infos, verts, materials, lights};
+    SceneView sc = {params, nodes, tris, infos, verts, materials, tri_light,
+                    light_set_make(params, lights, light_cdf, env_texels, env_dist)};
 
     uint rays = 0u, nonfinite = 0u;
     float4 acc = accum[pixel];

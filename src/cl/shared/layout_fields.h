@@ -11,11 +11,16 @@
     SIZE(Vertex) OFFSET(Vertex, uv)                                                              \
     SIZE(Material) OFFSET(Material, eta) OFFSET(Material, k) OFFSET(Material, alpha_x)           \
     OFFSET(Material, alpha_y) OFFSET(Material, type)                                             \
-    SIZE(Light) OFFSET(Light, emission) OFFSET(Light, type)                                      \
+    SIZE(Light) OFFSET(Light, emission) OFFSET(Light, p1) OFFSET(Light, p2) OFFSET(Light, type)  \
+    OFFSET(Light, select_pdf) OFFSET(Light, area)                                                \
+    SIZE(TextureInfo) OFFSET(TextureInfo, width) OFFSET(TextureInfo, uscale)                     \
+    OFFSET(TextureInfo, vdelta)                                                                  \
     SIZE(RenderParams) OFFSET(RenderParams, camera_right) OFFSET(RenderParams, env_radiance)     \
     OFFSET(RenderParams, screen_x) OFFSET(RenderParams, width) OFFSET(RenderParams, seed)        \
     OFFSET(RenderParams, sample_begin) OFFSET(RenderParams, env_light_index)                     \
     OFFSET(RenderParams, filter_type) OFFSET(RenderParams, filter_sigma)                         \
+    OFFSET(RenderParams, env_light_from_world) OFFSET(RenderParams, env_width)                   \
+    OFFSET(RenderParams, env_mapping) OFFSET(RenderParams, mis_mode)                             \
     OFFSET(RenderParams, filter_cdf_x) OFFSET(RenderParams, filter_cdf_y)                        \
     OFFSET(RenderParams, filter_integral_x) OFFSET(RenderParams, filter_integral_y)              \
     SIZE(RayRecord) OFFSET(RayRecord, direction)                                                 \

@@ -60,14 +60,30 @@ typedef struct {
 
 #define LIGHT_POINT 0u
 #define LIGHT_DISTANT 1u
-#define LIGHT_INFINITE 2u
+#define LIGHT_INFINITE 2u   // constant radiance, plus the environment image when there is one
+#define LIGHT_TRIANGLE 3u   // one emitting triangle of an area light
 
 typedef struct {
-    float4 position;   // point: world position; distant: unit direction toward the light
-    float4 emission;   // point: intensity; distant/infinite: radiance (rgb)
+    float4 position;   // point: world position; distant: unit direction toward the light;
+                       // triangle: vertex p0
+    float4 emission;   // point: intensity; distant/infinite/triangle: radiance (rgb)
+    float4 p1, p2;     // triangle: the other vertices (emits on the side of (p1-p0) x (p2-p0))
     uint type;         // LIGHT_*
-    uint pad0, pad1, pad2;
+    uint two_sided;    // triangle: emits on both sides
+    float select_pdf;  // probability that light selection picks this light (power-proportional)
+    float area;        // triangle: its area
 } Light;
+
+// Image texture descriptor; texels are float4 (linear rgb) in one shared array.
+typedef struct {
+    uint offset;       // first texel in the texel array
+    uint width, height;
+    uint pad0;
+    float uscale, vscale, udelta, vdelta;  // uv' = uv * scale + delta; looked up at (u', 1 - v')
+} TextureInfo;
+
+#define ENV_MAPPING_EQUAL_AREA 0u  // pbrt-v4's square equal-area octahedral map
+#define ENV_MAPPING_LATLONG 1u     // 2:1 latitude-longitude, +z up (kettle extension)
 
 #define FILTER_BOX 0u
 #define FILTER_GAUSSIAN 1u
@@ -102,6 +118,15 @@ typedef struct {
     float filter_radius_y;
     float filter_sigma;
 
+    // Environment image of the infinite light (env_width == 0: constant only). Directions are
+    // taken to the map's frame by the rows of env_light_from_world. The distribution arrays
+    // (see light/environment.cl) follow the texels in the env buffers.
+    float4 env_light_from_world[3];
+    uint env_width;
+    uint env_height;
+    uint env_mapping;       // ENV_MAPPING_*
+    uint mis_mode;          // MIS_* (testing and charts: which techniques reach the lights)
+
     // Gaussian filter: cdf over [-radius, radius] per axis, FILTER_TABLE_SIZE + 1 entries each,
     // and the integral of the 1D filter (to turn bin probabilities into a pdf).
     float filter_cdf_x[FILTER_TABLE_SIZE + 1];
@@ -110,6 +135,10 @@ typedef struct {
     float filter_integral_y;
     uint pad0, pad1, pad2, pad3;
 } RenderParams;
+
+#define MIS_BOTH 0u        // next-event estimation and BSDF sampling, power heuristic
+#define MIS_LIGHT_ONLY 1u  // lights only through next-event estimation
+#define MIS_BSDF_ONLY 2u   // lights only when BSDF sampling hits them (delta lights still by NEE)
 
 // Ray in/out records for the traversal test and benchmark kernels.
 typedef struct {

@@ -1,7 +1,8 @@
-// kettle: command-line entry point. Subcommands: render, devices, bench-bvh.
+// kettle: command-line entry point. Subcommands: render, devices, compare, bench-bvh.
 #include "bench/bench_bvh.h"
 #include "cl/runtime.h"
 #include "render/image_io.h"
+#include "render/image_metrics.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 
@@ -48,6 +49,12 @@ struct RenderArgs {
     std::string device;
     bool quiet = false;
     bool variance = false;
+    double checkpointSeconds = 0.0;
+    std::string resume;
+    std::string misMode = "mis";
+    bool seedGiven = false;
+    std::string toneCurve = "clamp";
+    float exposure = 0.0f;
 };
 
 int runRender(const RenderArgs& args) {
@@ -65,13 +72,34 @@ int runRender(const RenderArgs& args) {
                  scene.integrator.maxDepth, scene.triangleCount(), scene.lights.size());
     std::fprintf(stderr, "kettle: device [%d] %s / %s\n", dev.index, dev.platformName.c_str(), dev.deviceName.c_str());
 
+    kettle::FilmState resumed;
+    if (!args.resume.empty()) {
+        resumed = kettle::readCheckpoint(args.resume);
+        if (resumed.spp >= spp)
+            throw std::runtime_error(args.resume + ": already holds " + std::to_string(resumed.spp) +
+                                     " spp; ask for more with --spp");
+        std::fprintf(stderr, "kettle: resuming %s at sample %d\n", args.resume.c_str(), resumed.spp);
+    }
+    const std::string checkpoint = kettle::checkpointPathFor(out);
+    kettle::ToneMap tone;
+    tone.curve = kettle::parseToneCurve(args.toneCurve);
+    tone.exposure = args.exposure;
+    for (const std::string& w : scene.warnings) std::fprintf(stderr, "%s: warning\n", w.c_str());
+
     kettle::ocl::Context ctx(dev);
     kettle::Renderer renderer(ctx, scene);
     auto start = std::chrono::steady_clock::now();
     kettle::RenderOptions opt;
     opt.spp = spp;
-    opt.seed = args.seed;
+    // A resumed render keeps its checkpoint's seed unless --seed says otherwise (then it is refused).
+    opt.seed = (!args.resume.empty() && !args.seedGiven) ? resumed.seed : args.seed;
     opt.stopRequested = &g_stop;
+    opt.misMode = args.misMode == "light" ? MIS_LIGHT_ONLY : args.misMode == "bsdf" ? MIS_BSDF_ONLY : MIS_BOTH;
+    opt.checkpointSeconds = args.checkpointSeconds;
+    opt.onCheckpoint = [&](const kettle::FilmState& film) {
+        kettle::writeCheckpoint(checkpoint, film);
+        kettle::writeImage(out, film.toImage(), args.variance, tone);
+    };
     if (!args.quiet)
         opt.onProgress = [&](int done, int total) {
             drawProgress(done, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
@@ -79,12 +107,19 @@ int runRender(const RenderArgs& args) {
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     kettle::RenderStats stats;
-    kettle::Image img = renderer.render(opt, stats);
+    kettle::FilmState film;
+    kettle::Image img = renderer.render(opt, stats, args.resume.empty() ? nullptr : &resumed, &film);
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
 
-    if (stats.interrupted) std::fprintf(stderr, "\nkettle: interrupted: writing the %d spp accumulated so far\n", img.spp);
-    kettle::writeImage(out, img, args.variance);
+    kettle::writeImage(out, img, args.variance, tone);
+    if (stats.interrupted || args.checkpointSeconds > 0.0) {
+        // An interrupted render can be resumed from here; a finished one keeps its final state.
+        kettle::writeCheckpoint(checkpoint, film);
+        if (stats.interrupted)
+            std::fprintf(stderr, "\nkettle: interrupted after %d spp: wrote the image and %s (continue with --resume)\n",
+                         img.spp, checkpoint.c_str());
+    }
     std::fprintf(stderr, "kettle: BVH %.3f s (depth %d), kernel build %.2f s, render %.2f s\n", stats.bvhSeconds,
                  renderer.arrays().bvhDepth, stats.kernelBuildSeconds, stats.renderSeconds);
     double secs = std::max(stats.renderSeconds, 1e-9);
@@ -95,6 +130,34 @@ int runRender(const RenderArgs& args) {
                      (unsigned long long)stats.nonfinite);
     std::fprintf(stderr, "kettle: wrote %s\n", out.c_str());
     return stats.interrupted ? 130 : 0;
+}
+
+struct CompareArgs {
+    std::string test, reference;
+    double maxRelMse = -1.0;       // < 0: no threshold
+    double maxShareOutside = -1.0;
+    double tolerance = 0.05;
+    std::string errorImage;
+    double errorScale = 0.5;
+};
+
+// Prints the metrics; exit 2 when a threshold is exceeded (1 stays for bad input).
+int runCompare(const CompareArgs& a) {
+    kettle::Image test = kettle::readImageRgb(a.test), ref = kettle::readImageRgb(a.reference);
+    kettle::ImageError e = kettle::compareImages(test, ref, a.tolerance);
+    std::printf("RMSE %.6g\nrelMSE %.6g\noutside tolerance %.4f%% of pixels (|x - ref| > %g (|ref| + 0.01))\n", e.rmse,
+                e.relMse, 100.0 * e.shareOutsideTolerance, a.tolerance);
+    if (!test.varianceRgb.empty() && !ref.varianceRgb.empty())
+        std::printf("error/noise %.4f (sum (x - ref)^2 / sum (var_x + var_ref), 1 = noise only)\n", e.errorToNoiseRatio);
+    if (!a.errorImage.empty()) {
+        kettle::checkOutputPath(a.errorImage);
+        kettle::writeImage(a.errorImage, kettle::falseColorError(test, ref, a.errorScale));
+        std::printf("wrote %s (red: relative error >= %g)\n", a.errorImage.c_str(), a.errorScale);
+    }
+    bool fail = (a.maxRelMse >= 0.0 && !(e.relMse <= a.maxRelMse)) ||
+                (a.maxShareOutside >= 0.0 && !(e.shareOutsideTolerance <= a.maxShareOutside));
+    if (fail) std::printf("FAIL: past the threshold\n");
+    return fail ? 2 : 0;
 }
 
 int runDevices() {
@@ -127,8 +190,28 @@ int main(int argc, char** argv) {
         ->envname("KETTLE_DEVICE");
     render->add_flag("--quiet,-q", r.quiet, "No progress bar");
     render->add_flag("--variance", r.variance, "EXR only: add channels variance.R/G/B (variance of each pixel estimate)");
+    render->add_option("--checkpoint", r.checkpointSeconds,
+                       "Every SECONDS write the image and OUT.checkpoint.exr (the film's sums) so a killed render loses at most that")
+        ->check(CLI::PositiveNumber);
+    render->add_option("--resume", r.resume, "Continue the render saved in this checkpoint (same scene, --seed and a larger --spp)")
+        ->check(CLI::ExistingFile);
+    render->add_option("--light-sampling", r.misMode, "How paths reach lights: mis (default), light (NEE only), bsdf (BSDF sampling only)")
+        ->check(CLI::IsMember({"mis", "light", "bsdf"}));
+    render->add_option("--tonemap", r.toneCurve, "PNG only: clamp (default, as pbrt), reinhard, aces")
+        ->check(CLI::IsMember({"clamp", "reinhard", "aces"}));
+    render->add_option("--exposure", r.exposure, "PNG only: scale by 2^EV before the tone map");
 
     CLI::App* devices = app.add_subcommand("devices", "List OpenCL platforms and devices");
+
+    CompareArgs c;
+    CLI::App* compare = app.add_subcommand("compare", "Compare an image with a reference: RMSE, relMSE, pixels outside a tolerance; exit 2 past a threshold");
+    compare->add_option("test", c.test, "Image to judge (.exr)")->required()->check(CLI::ExistingFile);
+    compare->add_option("reference", c.reference, "Reference image (.exr)")->required()->check(CLI::ExistingFile);
+    compare->add_option("--max-relmse", c.maxRelMse, "Fail (exit 2) if relMSE exceeds this");
+    compare->add_option("--max-outside", c.maxShareOutside, "Fail (exit 2) if this share of pixels (0-1) is outside the tolerance");
+    compare->add_option("--tolerance", c.tolerance, "Per-pixel relative tolerance (default 0.05)");
+    compare->add_option("--error-image", c.errorImage, "Write a false-colour relative-error image (.png or .exr)");
+    compare->add_option("--error-scale", c.errorScale, "Relative error shown as full red (default 0.5)");
 
     kettle::BenchBvhArgs b;
     CLI::App* bench = app.add_subcommand("bench-bvh", "Rays/s of the BVH kernel vs Embree rtcIntersect1 on one mesh");
@@ -145,8 +228,10 @@ int main(int argc, char** argv) {
         return app.exit(e) == 0 ? 0 : 1;
     }
     try {
+        r.seedGiven = render->count("--seed") > 0;
         if (render->parsed()) return runRender(r);
         if (devices->parsed()) return runDevices();
+        if (compare->parsed()) return runCompare(c);
         if (bench->parsed()) return kettle::runBenchBvh(b);
     } catch (const kettle::SceneError& e) {
         std::cerr << e.what() << "\n";

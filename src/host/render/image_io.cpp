@@ -23,7 +23,29 @@ float srgbEncode(float linear) {
     return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
 }
 
+float toneMapped(const ToneMap& tone, float x, float luminance) {
+    float k = std::exp2(tone.exposure);
+    x = std::isfinite(x) ? std::max(0.0f, x * k) : 0.0f;
+    switch (tone.curve) {
+        case ToneMap::Curve::Clamp: return std::min(x, 1.0f);
+        case ToneMap::Curve::Reinhard: {
+            float y = std::max(0.0f, luminance * k);
+            return y > 0.0f ? std::min(1.0f, x / (1.0f + y)) : 0.0f;
+        }
+        case ToneMap::Curve::Aces:
+            return std::clamp((x * (2.51f * x + 0.03f)) / (x * (2.43f * x + 0.59f) + 0.14f), 0.0f, 1.0f);
+    }
+    return std::min(x, 1.0f);
+}
+
 }  // namespace
+
+ToneMap::Curve parseToneCurve(const std::string& name) {
+    if (name == "clamp") return ToneMap::Curve::Clamp;
+    if (name == "reinhard") return ToneMap::Curve::Reinhard;
+    if (name == "aces") return ToneMap::Curve::Aces;
+    throw std::invalid_argument("unknown tone map \"" + name + "\" (clamp, reinhard or aces)");
+}
 
 void checkOutputPath(const std::string& path) {
     std::string ext = extensionOf(path);
@@ -34,7 +56,7 @@ void checkOutputPath(const std::string& path) {
         throw std::runtime_error(path + ": output directory " + dir.string() + " does not exist");
 }
 
-void writeImage(const std::string& path, const Image& img, bool withVariance) {
+void writeImage(const std::string& path, const Image& img, bool withVariance, const ToneMap& tone) {
     checkOutputPath(path);
     std::string ext = extensionOf(path);
     auto out = OIIO::ImageOutput::create(path);
@@ -62,7 +84,12 @@ void writeImage(const std::string& path, const Image& img, bool withVariance) {
         }
     } else {
         std::vector<unsigned char> bytes(img.rgb.size());
-        for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = (unsigned char)std::lround(srgbEncode(img.rgb[i]) * 255.0f);
+        for (size_t p = 0; p < bytes.size() / 3; ++p) {
+            const float* c = &img.rgb[3 * p];
+            float y = 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
+            for (int k = 0; k < 3; ++k)
+                bytes[3 * p + k] = (unsigned char)std::lround(srgbEncode(toneMapped(tone, c[k], y)) * 255.0f);
+        }
         ok = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
     }
     if (!ok) throw std::runtime_error(path + ": writing failed: " + out->geterror());
@@ -83,15 +110,81 @@ Image readImageRgb(const std::string& path) {
         throw std::runtime_error(path + ": reading failed: " + in->geterror());
     size_t pixels = (size_t)spec.width * spec.height;
     img.rgb.resize(pixels * 3);
+    int rgb[3] = {spec.channelindex("R"), spec.channelindex("G"), spec.channelindex("B")};
+    for (int c = 0; c < 3; ++c)
+        if (rgb[c] < 0) rgb[c] = c;  // unnamed channels: take them in order
     for (size_t p = 0; p < pixels; ++p)
-        for (int c = 0; c < 3; ++c) img.rgb[3 * p + c] = all[p * spec.nchannels + c];
-    int var = spec.channelindex("variance.R");
-    if (var >= 0 && spec.channelindex("variance.B") == var + 2) {
+        for (int c = 0; c < 3; ++c) img.rgb[3 * p + c] = all[p * spec.nchannels + rgb[c]];
+    // EXR keeps channels sorted by name: find each by its name, not its position.
+    int var[3] = {spec.channelindex("variance.R"), spec.channelindex("variance.G"), spec.channelindex("variance.B")};
+    if (var[0] >= 0 && var[1] >= 0 && var[2] >= 0) {
         img.varianceRgb.resize(pixels * 3);
         for (size_t p = 0; p < pixels; ++p)
-            for (int c = 0; c < 3; ++c) img.varianceRgb[3 * p + c] = all[p * spec.nchannels + var + c];
+            for (int c = 0; c < 3; ++c) img.varianceRgb[3 * p + c] = all[p * spec.nchannels + var[c]];
     }
     return img;
+}
+
+void writeCheckpoint(const std::string& path, const FilmState& film) {
+    const size_t pixels = (size_t)film.width * film.height;
+    if (film.accum.size() != pixels * 4 || film.accumSq.size() != pixels * 4)
+        throw std::runtime_error(path + ": film state has the wrong size");
+    std::string tmp = path + ".tmp.exr";
+    auto out = OIIO::ImageOutput::create(tmp);
+    if (!out) throw std::runtime_error(tmp + ": cannot create image writer: " + OIIO::geterror());
+    OIIO::ImageSpec spec(film.width, film.height, 8, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"sum.R", "sum.G", "sum.B", "sum.W", "m2.R", "m2.G", "m2.B", "m2.N"};
+    spec.attribute("kettle:checkpoint", 1);
+    spec.attribute("kettle:spp", film.spp);
+    spec.attribute("kettle:seed", (int)film.seed);
+    spec.attribute("compression", "zip");
+    std::vector<float> all(pixels * 8);
+    for (size_t p = 0; p < pixels; ++p)
+        for (int c = 0; c < 4; ++c) {
+            all[8 * p + c] = film.accum[4 * p + c];
+            all[8 * p + 4 + c] = film.accumSq[4 * p + c];
+        }
+    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, all.data()) || !out->close())
+        throw std::runtime_error(tmp + ": writing the checkpoint failed: " + out->geterror());
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) throw std::runtime_error(path + ": cannot move the checkpoint into place: " + ec.message());
+}
+
+FilmState readCheckpoint(const std::string& path) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) throw std::runtime_error(path + ": cannot read checkpoint: " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.get_int_attribute("kettle:checkpoint", 0) != 1 || spec.nchannels != 8)
+        throw std::runtime_error(path + ": not a kettle checkpoint (written by `kettle render --checkpoint`)");
+    FilmState film;
+    film.width = spec.width;
+    film.height = spec.height;
+    film.spp = spec.get_int_attribute("kettle:spp", 0);
+    film.seed = (uint32_t)spec.get_int_attribute("kettle:seed", 0);
+    const size_t pixels = (size_t)film.width * film.height;
+    std::vector<float> all(pixels * 8);
+    if (!in->read_image(0, 0, 0, 8, OIIO::TypeDesc::FLOAT, all.data()))
+        throw std::runtime_error(path + ": reading the checkpoint failed: " + in->geterror());
+    // EXR keeps channels sorted by name: find each by its name, not its position.
+    const char* names[8] = {"sum.R", "sum.G", "sum.B", "sum.W", "m2.R", "m2.G", "m2.B", "m2.N"};
+    int index[8];
+    for (int c = 0; c < 8; ++c)
+        if ((index[c] = spec.channelindex(names[c])) < 0)
+            throw std::runtime_error(path + ": checkpoint lacks channel " + names[c]);
+    film.accum.resize(pixels * 4);
+    film.accumSq.resize(pixels * 4);
+    for (size_t p = 0; p < pixels; ++p)
+        for (int c = 0; c < 4; ++c) {
+            film.accum[4 * p + c] = all[8 * p + index[c]];
+            film.accumSq[4 * p + c] = all[8 * p + index[4 + c]];
+        }
+    return film;
+}
+
+std::string checkpointPathFor(const std::string& outputPath) {
+    std::filesystem::path p(outputPath);
+    return (p.parent_path() / (p.stem().string() + ".checkpoint.exr")).string();
 }
 
 }  // namespace kettle

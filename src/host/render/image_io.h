@@ -13,8 +13,30 @@ namespace kettle {
 // other than .exr/.png, or a directory that does not exist. Call before rendering.
 void checkOutputPath(const std::string& path);
 
-// Throws std::runtime_error naming the file on failure or an unknown extension.
-void writeImage(const std::string& path, const Image& img, bool withVariance = false);
+// How linear radiance becomes an 8-bit PNG: multiply by 2^exposure, tonemap, sRGB-encode.
+//   clamp:    min(x, 1) per channel (what pbrt writes to PNG)
+//   reinhard: x / (1 + x) on luminance, colour ratios kept (highlights roll off)
+//   aces:     Narkowicz's fit of the ACES filmic curve, per channel
+struct ToneMap {
+    enum class Curve { Clamp, Reinhard, Aces };
+    Curve curve = Curve::Clamp;
+    float exposure = 0.0f;  // stops
+};
+// "clamp" | "reinhard" | "aces"; throws std::invalid_argument otherwise.
+ToneMap::Curve parseToneCurve(const std::string& name);
+
+// Throws std::runtime_error naming the file on failure or an unknown extension. EXR ignores the
+// tone map (it stays linear).
+void writeImage(const std::string& path, const Image& img, bool withVariance = false, const ToneMap& tone = {});
 Image readImageRgb(const std::string& path);
+
+// Checkpoints: the film's running sums as an 8-channel float EXR (sum.R/G/B/W, m2.R/G/B/N) with
+// spp and seed in the metadata. Written to a temporary file and renamed, so a kill during the
+// write leaves the previous checkpoint intact.
+void writeCheckpoint(const std::string& path, const FilmState& film);
+FilmState readCheckpoint(const std::string& path);
+
+// "out.png" -> "out.checkpoint.exr": where `kettle render` keeps the checkpoint of an output.
+std::string checkpointPathFor(const std::string& outputPath);
 
 }  // namespace kettle

@@ -16,10 +16,16 @@ struct ImageError {
     double errorToNoiseRatio = 0.0;
     size_t valuesWithVariance = 0;
     double maxAbsErrorWithoutVariance = 0.0;  // over values where both variances are 0
+    // Share of pixels with some channel outside |x - ref| <= tolerance * (|ref| + 0.01).
+    double shareOutsideTolerance = 0.0;
 };
 
 // Throws std::invalid_argument if the sizes differ. Variances are taken from the images when
 // present (empty varianceRgb = unknown, treated as zero).
-ImageError compareImages(const Image& test, const Image& reference);
+ImageError compareImages(const Image& test, const Image& reference, double tolerance = 0.05);
+
+// Per-pixel relative error max_c |x - ref| / (|ref| + 0.01) as a false-colour image (black 0,
+// through blue, green, yellow, to red at `scale` and above), for `kettle compare`.
+Image falseColorError(const Image& test, const Image& reference, double scale);
 
 }  // namespace kettle

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 namespace kettle {
 namespace {
@@ -45,23 +46,27 @@ Renderer::Renderer(ocl::Context& ctx, const Scene& scene) : ctx_(ctx), scene_(sc
     infos_ = ocl::Buffer::fromVector(ctx, arrays_.infos);
     verts_ = ocl::Buffer::fromVector(ctx, arrays_.vertices);
     materials_ = ocl::Buffer::fromVector(ctx, arrays_.materials);
+    triLight_ = ocl::Buffer::fromVector(ctx, arrays_.triangleLight);
     lights_ = ocl::Buffer::fromVector(ctx, arrays_.lights);
+    lightCdf_ = ocl::Buffer::fromVector(ctx, arrays_.lightCdf);
+    envTexels_ = ocl::Buffer::fromVector(ctx, arrays_.environment.texels);
+    envDist_ = ocl::Buffer::fromVector(ctx, arrays_.environment.distribution);
 }
 
-dev::RenderParams Renderer::baseParams() const {
+dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays) {
     dev::RenderParams p;
     std::memset(&p, 0, sizeof(p));
-    const SceneCamera& cam = scene_.camera;
+    const SceneCamera& cam = scene.camera;
     glm::mat4 worldFromCamera = glm::inverse(cam.cameraFromWorld);
     glm::vec3 origin = glm::vec3(worldFromCamera * glm::vec4(0, 0, 0, 1));
     p.camera_origin = f4(origin);
     p.camera_right = f4(glm::normalize(glm::vec3(worldFromCamera * glm::vec4(1, 0, 0, 0))));
     p.camera_up = f4(glm::normalize(glm::vec3(worldFromCamera * glm::vec4(0, 1, 0, 0))));
     p.camera_forward = f4(glm::normalize(glm::vec3(worldFromCamera * glm::vec4(0, 0, 1, 0))));
-    p.env_radiance = f4(arrays_.envRadiance);
+    p.env_radiance = f4(arrays.envRadiance);
 
-    p.width = (uint32_t)scene_.film.xResolution;
-    p.height = (uint32_t)scene_.film.yResolution;
+    p.width = (uint32_t)scene.film.xResolution;
+    p.height = (uint32_t)scene.film.yResolution;
     float aspect = (float)p.width / (float)p.height;
     float t = std::tan(glm::radians(cam.fovDegrees) * 0.5f);  // fov spans the shorter axis
     p.screen_x = t * std::max(aspect, 1.0f);
@@ -69,11 +74,20 @@ dev::RenderParams Renderer::baseParams() const {
     p.lens_radius = cam.lensRadius;
     p.focal_distance = cam.focalDistance;
 
-    p.max_depth = (uint32_t)std::max(0, scene_.integrator.maxDepth);
-    p.light_count = (uint32_t)arrays_.lights.size();
-    p.env_light_index = arrays_.envLightIndex;
+    p.max_depth = (uint32_t)std::max(0, scene.integrator.maxDepth);
+    p.light_count = (uint32_t)arrays.lights.size();
+    p.env_light_index = arrays.envLightIndex;
+    const EnvironmentArrays& env = arrays.environment;
+    p.env_width = (uint32_t)env.width;
+    p.env_height = (uint32_t)env.height;
+    p.env_mapping = env.mapping;
+    for (int r = 0; r < 3; ++r) {
+        glm::vec3 row = glm::vec3(arrays.envLightFromWorld[0][r], arrays.envLightFromWorld[1][r], arrays.envLightFromWorld[2][r]);
+        p.env_light_from_world[r] = f4(row);
+    }
+    p.mis_mode = MIS_BOTH;
 
-    const SceneFilter& f = scene_.filter;
+    const SceneFilter& f = scene.filter;
     p.filter_type = f.type == SceneFilter::Type::Box ? FILTER_BOX : FILTER_GAUSSIAN;
     p.filter_radius_x = f.xRadius;
     p.filter_radius_y = f.yRadius;
@@ -86,7 +100,7 @@ dev::RenderParams Renderer::baseParams() const {
 }
 
 std::vector<dev::float4> Renderer::probePrimaryHits() {
-    dev::RenderParams params = baseParams();
+    dev::RenderParams params = makeRenderParams(scene_, arrays_);
     size_t pixels = (size_t)params.width * params.height;
     ocl::Buffer paramBuf(ctx_, sizeof(params), &params, CL_MEM_READ_ONLY), out(ctx_, pixels * 4 * sizeof(dev::float4));
     ocl::Kernel k = ctx_.kernel("kernels/probe_primary_hits.cl", "probe_primary_hits");
@@ -94,25 +108,75 @@ std::vector<dev::float4> Renderer::probePrimaryHits() {
     return out.readVector<dev::float4>(pixels * 4);
 }
 
-Image Renderer::render(const RenderOptions& options, RenderStats& stats) {
-    dev::RenderParams params = baseParams();
+Image FilmState::toImage() const {
+    const size_t pixels = (size_t)width * height;
+    Image img;
+    img.width = width;
+    img.height = height;
+    img.spp = spp;
+    img.rgb.assign(pixels * 3, 0.0f);
+    img.varianceRgb.assign(pixels * 3, 0.0f);
+    for (size_t i = 0; i < pixels && 4 * i + 3 < accum.size(); ++i) {
+        double wsum = accum[4 * i + 3], n = accumSq[4 * i + 3];
+        if (!(wsum > 0.0) || !(n > 0.0)) continue;
+        double wmean = wsum / n;
+        for (int c = 0; c < 3; ++c) {
+            img.rgb[3 * i + c] = (float)(accum[4 * i + c] / wsum);
+            // Variance of the ratio estimate, treating sum(w) as known (w is ~constant): the
+            // sample variance of w L (Welford's M2 / (n - 1)) over n, over the mean weight squared.
+            double var = n > 1 ? std::max(0.0, (double)accumSq[4 * i + c]) / (n - 1) : 0.0;
+            img.varianceRgb[3 * i + c] = (float)(var / (n * wmean * wmean));
+        }
+    }
+    return img;
+}
+
+Image Renderer::render(const RenderOptions& options, RenderStats& stats, const FilmState* resume, FilmState* final) {
+    dev::RenderParams params = makeRenderParams(scene_, arrays_);
     params.seed = options.seed;
+    params.mis_mode = options.misMode;
     const size_t pixels = (size_t)params.width * params.height;
 
     ocl::Buffer paramBuf(ctx_, sizeof(params), &params, CL_MEM_READ_ONLY);
     ocl::Buffer accum(ctx_, pixels * 16), accumSq(ctx_, pixels * 16), counters(ctx_, 16);
-    accum.fillZero();
-    accumSq.fillZero();
+    FilmState film;
+    film.width = (int)params.width;
+    film.height = (int)params.height;
+    film.seed = options.seed;
+    if (resume) {
+        if (resume->width != film.width || resume->height != film.height)
+            throw std::runtime_error("cannot resume: the checkpoint is " + std::to_string(resume->width) + "x" +
+                                     std::to_string(resume->height) + ", the scene renders " +
+                                     std::to_string(film.width) + "x" + std::to_string(film.height));
+        if (resume->seed != options.seed)
+            throw std::runtime_error("cannot resume: the checkpoint was rendered with seed " +
+                                     std::to_string(resume->seed) + ", not " + std::to_string(options.seed));
+        if (resume->accum.size() != pixels * 4 || resume->accumSq.size() != pixels * 4)
+            throw std::runtime_error("cannot resume: the checkpoint's film data has the wrong size");
+        accum.write(resume->accum.data(), pixels * 16);
+        accumSq.write(resume->accumSq.data(), pixels * 16);
+        film.spp = resume->spp;
+    } else {
+        accum.fillZero();
+        accumSq.fillZero();
+    }
+    auto readFilm = [&](int spp) {
+        film.spp = spp;
+        film.accum = accum.readVector<float>(pixels * 4);
+        film.accumSq = accumSq.readVector<float>(pixels * 4);
+    };
 
     double buildBefore = ctx_.buildSeconds();
     ocl::Kernel kernel = ctx_.kernel("kernels/render.cl", "render_megakernel");
     stats.kernelBuildSeconds = ctx_.buildSeconds() - buildBefore;
     stats.bvhSeconds = arrays_.bvhSeconds;
     kernel.arg(0, paramBuf).arg(1, nodes_).arg(2, tris_).arg(3, infos_).arg(4, verts_).arg(5, materials_)
-        .arg(6, lights_).arg(7, accum).arg(8, accumSq).arg(9, counters);
+        .arg(6, triLight_).arg(7, lights_).arg(8, lightCdf_).arg(9, envTexels_).arg(10, envDist_)
+        .arg(11, accum).arg(12, accumSq).arg(13, counters);
 
     auto start = std::chrono::steady_clock::now();
-    int done = 0;
+    auto lastCheckpoint = start;
+    int done = film.spp;
     const int perLaunch = options.samplesPerLaunch > 0 ? options.samplesPerLaunch
                                                        : (int)std::max<size_t>(1, (size_t(1) << 18) / pixels);
     while (done < options.spp) {
@@ -130,32 +194,21 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats) {
         counters.read(c, sizeof(c));
         stats.nonfinite += c[0];
         stats.rays += c[1];
+        stats.samples += (uint64_t)pixels * params.sample_count;
         done += (int)params.sample_count;
         if (options.onProgress) options.onProgress(done, options.spp);
-    }
-    stats.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    stats.samples = (uint64_t)pixels * done;
-
-    std::vector<float> a = accum.readVector<float>(pixels * 4), s = accumSq.readVector<float>(pixels * 4);
-    Image img;
-    img.width = (int)params.width;
-    img.height = (int)params.height;
-    img.spp = done;
-    img.rgb.assign(pixels * 3, 0.0f);
-    img.varianceRgb.assign(pixels * 3, 0.0f);
-    for (size_t i = 0; i < pixels; ++i) {
-        double wsum = a[4 * i + 3], n = s[4 * i + 3];
-        if (!(wsum > 0.0) || !(n > 0.0)) continue;
-        double wmean = wsum / n;
-        for (int c = 0; c < 3; ++c) {
-            img.rgb[3 * i + c] = (float)(a[4 * i + c] / wsum);
-            // Variance of the ratio estimate, treating sum(w) as known (w is ~constant): the
-            // sample variance of w L (Welford's M2 / (n - 1)) over n, over the mean weight squared.
-            double var = n > 1 ? std::max(0.0, (double)s[4 * i + c]) / (n - 1) : 0.0;
-            img.varianceRgb[3 * i + c] = (float)(var / (n * wmean * wmean));
+        auto now = std::chrono::steady_clock::now();
+        if (options.checkpointSeconds > 0.0 && options.onCheckpoint && done < options.spp &&
+            std::chrono::duration<double>(now - lastCheckpoint).count() >= options.checkpointSeconds) {
+            readFilm(done);
+            options.onCheckpoint(film);
+            lastCheckpoint = now;
         }
     }
-    return img;
+    stats.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    readFilm(done);
+    if (final) *final = film;
+    return film.toImage();
 }
 
 }  // namespace kettle

@@ -14,18 +14,6 @@
 
 namespace kettle {
 
-struct RenderOptions {
-    int spp = 16;
-    uint32_t seed = 0;
-    // 0: enough samples per launch for about 2^18 camera samples (small images would otherwise
-    // spend their time in launch overhead), at least 1.
-    int samplesPerLaunch = 0;
-    // Called after each pass with (samples done, samples wanted).
-    std::function<void(int, int)> onProgress;
-    // Set to true (e.g. from a signal handler) to stop after the pass in flight.
-    const std::atomic<bool>* stopRequested = nullptr;
-};
-
 // Linear RGB, row-major from the top-left pixel.
 struct Image {
     int width = 0, height = 0;
@@ -39,6 +27,34 @@ struct Image {
     }
 };
 
+// The film's running sums, exactly as the kernel keeps them: per pixel (sum w L.rgb, sum w) and
+// (M2 of w L.rgb, sample count). Enough to resume a render where it stopped, bit for bit.
+struct FilmState {
+    int width = 0, height = 0;
+    int spp = 0;            // samples per pixel accumulated (the next sample index)
+    uint32_t seed = 0;
+    std::vector<float> accum, accumSq;  // 4 floats per pixel each
+
+    // The image the sums stand for (pixel estimates and their variances).
+    Image toImage() const;
+};
+
+struct RenderOptions {
+    int spp = 16;
+    uint32_t seed = 0;
+    uint32_t misMode = MIS_BOTH;  // MIS_LIGHT_ONLY / MIS_BSDF_ONLY: one technique only (tests, charts)
+    // 0: enough samples per launch for about 2^18 camera samples (small images would otherwise
+    // spend their time in launch overhead), at least 1.
+    int samplesPerLaunch = 0;
+    // Called after each pass with (samples done, samples wanted).
+    std::function<void(int, int)> onProgress;
+    // Set to true (e.g. from a signal handler) to stop after the pass in flight.
+    const std::atomic<bool>* stopRequested = nullptr;
+    // Called with the film so far every checkpointSeconds (> 0) of rendering.
+    double checkpointSeconds = 0.0;
+    std::function<void(const FilmState&)> onCheckpoint;
+};
+
 struct RenderStats {
     double renderSeconds = 0.0;
     double kernelBuildSeconds = 0.0;
@@ -49,10 +65,18 @@ struct RenderStats {
     bool interrupted = false;
 };
 
+// Everything a launch needs besides the scene arrays: camera, film, filter tables, light and
+// environment parameters (sample range, seed and mis_mode are left for the caller).
+dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays);
+
 class Renderer {
 public:
     Renderer(ocl::Context& ctx, const Scene& scene);
-    Image render(const RenderOptions& options, RenderStats& stats);
+    // Renders options.spp samples per pixel in total. With `resume` (a FilmState of this scene's
+    // size and options.seed), continues from resume->spp: the result equals an uninterrupted
+    // render. `final`, when given, receives the film's sums at the end.
+    Image render(const RenderOptions& options, RenderStats& stats, const FilmState* resume = nullptr,
+                 FilmState* final = nullptr);
 
     // Per pixel, the centre camera ray's hit: 4 float4 = (p, hit), (dp/dx, 0), (dp/dy, 0),
     // (duv/dx, duv/dy). For tests of the ray-differential footprint (kernels/probe_primary_hits.cl).
@@ -60,12 +84,11 @@ public:
     const SceneArrays& arrays() const { return arrays_; }
 
 private:
-    dev::RenderParams baseParams() const;
 
     ocl::Context& ctx_;
     const Scene& scene_;
     SceneArrays arrays_;
-    ocl::Buffer nodes_, tris_, infos_, verts_, materials_, lights_;
+    ocl::Buffer nodes_, tris_, infos_, verts_, materials_, triLight_, lights_, lightCdf_, envTexels_, envDist_;
 };
 
 }  // namespace kettle

@@ -1,6 +1,7 @@
 #include "render/scene_arrays.h"
 
 #include <chrono>
+#include <cmath>
 
 namespace kettle {
 namespace {
@@ -14,6 +15,7 @@ void buildAccel(SceneArrays& out, const std::vector<glm::vec3>& positions,
     Bvh bvh = buildBvh(positions, options);
     out.bvhSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out.bvhDepth = bvh.depth;
+    out.order = bvh.order;
     out.nodes = std::move(bvh.nodes);
     out.triangles.resize(bvh.order.size());
     out.infos.resize(bvh.order.size());
@@ -21,6 +23,123 @@ void buildAccel(SceneArrays& out, const std::vector<glm::vec3>& positions,
         uint32_t t = bvh.order[i];
         out.triangles[i] = {f4(positions[3 * t]), f4(positions[3 * t + 1]), f4(positions[3 * t + 2])};
         out.infos[i] = infos[t];
+    }
+}
+
+double luminance(glm::vec3 c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
+
+// The device light list: point and distant lights as given, all constant infinite lights and
+// the environment image as one entry, and one entry per emitting triangle, with their selection
+// probabilities (see below). `positions` are the triangle vertices in input order.
+void buildLights(SceneArrays& out, const Scene& scene, const std::vector<glm::vec3>& positions) {
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    for (const glm::vec3& p : positions) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    out.sceneRadius = out.sceneTriangles > 0 ? std::max(1e-3f, 0.5f * glm::length(hi - lo)) : 1.0f;
+    const double diskArea = M_PI * out.sceneRadius * out.sceneRadius;  // what distant light reaches
+
+    std::vector<double> power;
+    const SceneLight* image = nullptr;
+    for (const SceneLight& l : scene.lights) {
+        if (l.type == SceneLight::Type::Infinite) {
+            if (!l.filename.empty()) {
+                if (image) throw SceneError(l.loc, "kettle supports one environment image; another was given at " + image->loc.str());
+                image = &l;
+            } else {
+                out.envRadiance += l.emission;
+            }
+            if (out.envLightIndex == ~0u) {
+                out.envLightIndex = (uint32_t)out.lights.size();
+                out.lights.push_back(dev::Light{});
+                power.push_back(0.0);  // set below, once the image is known
+            }
+            continue;
+        }
+        dev::Light d{};
+        d.type = l.type == SceneLight::Type::Point ? LIGHT_POINT : LIGHT_DISTANT;
+        d.position = f4(l.type == SceneLight::Type::Point ? l.position : l.direction);
+        d.emission = f4(l.emission);
+        out.lights.push_back(d);
+        power.push_back(l.type == SceneLight::Type::Point ? 4.0 * M_PI * luminance(l.emission)
+                                                          : diskArea * luminance(l.emission));
+    }
+    if (out.envLightIndex != ~0u) {
+        out.environment = buildEnvironment(image, out.envRadiance);
+        if (image) out.envLightFromWorld = glm::inverse(glm::mat3(image->worldFromLight));
+        dev::Light& env = out.lights[out.envLightIndex];
+        env.type = LIGHT_INFINITE;
+        env.emission = f4(out.envRadiance);
+        power[out.envLightIndex] = diskArea * 4.0 * M_PI * out.environment.averageLuminance;
+    }
+
+    // Emitting triangles, in BVH order, so the kernel finds a hit triangle's light directly.
+    out.triangleLight.assign(out.triangles.size(), -1);
+    std::vector<const SceneMesh*> meshOfTriangle;
+    for (const SceneMesh& mesh : scene.meshes)
+        for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) meshOfTriangle.push_back(&mesh);
+    for (size_t i = 0; i < out.triangles.size() && i < out.order.size(); ++i) {
+        const SceneMesh* mesh = meshOfTriangle.empty() ? nullptr : meshOfTriangle[out.order[i]];
+        if (!mesh || luminance(mesh->emission) <= 0.0) continue;
+        const dev::Triangle& t = out.triangles[i];
+        glm::vec3 p0(t.v0.x, t.v0.y, t.v0.z), p1(t.v1.x, t.v1.y, t.v1.z), p2(t.v2.x, t.v2.y, t.v2.z);
+        float area = 0.5f * glm::length(glm::cross(p1 - p0, p2 - p0));
+        if (!(area > 0.0f)) continue;  // zero-area triangles emit nothing
+        dev::Light d{};
+        d.type = LIGHT_TRIANGLE;
+        d.position = t.v0;
+        d.p1 = t.v1;
+        d.p2 = t.v2;
+        d.emission = f4(mesh->emission);
+        d.two_sided = mesh->twoSided ? 1u : 0u;
+        d.area = area;
+        out.triangleLight[i] = (int32_t)out.lights.size();
+        out.lights.push_back(d);
+        power.push_back(luminance(mesh->emission) * area * M_PI * (mesh->twoSided ? 2.0 : 1.0));
+    }
+
+    // Selection: lights without a position (distant, infinite) have a "power" that grows with
+    // the scene's bounding disk, which starves nearby point and area lights (measured on
+    // scenes/spheres.pbrt at 16 spp: relMSE 0.32 by pure power against 0.031 uniformly). So, as
+    // pbrt-v4's BVH light sampler does, they form one group chosen with probability
+    // n_unbounded / (n_unbounded + 1) and sampled uniformly; the bounded lights (point, area)
+    // share the rest in proportion to power.
+    size_t unbounded = 0;
+    double boundedPower = 0.0;
+    for (size_t i = 0; i < out.lights.size(); ++i) {
+        bool isUnbounded = out.lights[i].type == LIGHT_DISTANT || out.lights[i].type == LIGHT_INFINITE;
+        if (isUnbounded) ++unbounded;
+        else boundedPower += power[i];
+    }
+    size_t bounded = out.lights.size() - unbounded;
+    double pUnbounded = bounded == 0 ? 1.0 : unbounded == 0 ? 0.0 : (double)unbounded / (unbounded + 1.0);
+    out.lightCdf.assign(out.lights.size() + 1, 0.0f);
+    double acc = 0.0;
+    for (size_t i = 0; i < out.lights.size(); ++i) {
+        bool isUnbounded = out.lights[i].type == LIGHT_DISTANT || out.lights[i].type == LIGHT_INFINITE;
+        double pdf = isUnbounded ? pUnbounded / unbounded
+                                 : (1.0 - pUnbounded) * (boundedPower > 0.0 ? power[i] / boundedPower : 1.0 / bounded);
+        out.lights[i].select_pdf = (float)pdf;
+        acc += pdf;
+        out.lightCdf[i + 1] = (float)acc;
+    }
+    if (!out.lights.empty()) out.lightCdf.back() = 1.0f;
+}
+
+// Image textures: one descriptor each, texels concatenated.
+void buildTextures(SceneArrays& out, const Scene& scene) {
+    for (const SceneTexture& t : scene.textures) {
+        dev::TextureInfo info{};
+        info.offset = (uint32_t)out.texels.size();
+        info.width = (uint32_t)t.width;
+        info.height = (uint32_t)t.height;
+        info.uscale = t.uscale;
+        info.vscale = t.vscale;
+        info.udelta = t.udelta;
+        info.vdelta = t.vdelta;
+        out.textures.push_back(info);
+        for (size_t i = 0; i + 2 < t.rgb.size(); i += 3) out.texels.push_back({t.rgb[i], t.rgb[i + 1], t.rgb[i + 2], 0.0f});
     }
 }
 
@@ -63,7 +182,7 @@ SceneArrays flattenScene(const Scene& scene, const BvhBuildOptions& options) {
         d.k = f4(m.k);
         d.alpha_x = m.alphaX;
         d.alpha_y = m.alphaY;
-        d.reflectance_texture = -1;
+        d.reflectance_texture = m.reflectanceTexture;
         switch (m.type) {
             case SceneMaterial::Type::Diffuse: d.type = MATERIAL_DIFFUSE; break;
             case SceneMaterial::Type::Conductor: d.type = MATERIAL_CONDUCTOR; break;
@@ -74,27 +193,8 @@ SceneArrays flattenScene(const Scene& scene, const BvhBuildOptions& options) {
     }
     if (out.materials.empty()) out.materials.push_back(dev::Material{{0.5f, 0.5f, 0.5f, 0}, {}, {}, 0, 0, MATERIAL_DIFFUSE, -1});
 
-    for (const SceneLight& l : scene.lights) {
-        if (l.type == SceneLight::Type::Infinite) {
-            // Constant infinite lights add up to one: a single entry samples their sum.
-            out.envRadiance += l.emission;
-            if (out.envLightIndex == ~0u) {
-                out.envLightIndex = (uint32_t)out.lights.size();
-                out.lights.push_back(dev::Light{});
-            }
-            continue;
-        }
-        dev::Light d{};
-        d.type = l.type == SceneLight::Type::Point ? LIGHT_POINT : LIGHT_DISTANT;
-        d.position = f4(l.type == SceneLight::Type::Point ? l.position : l.direction);
-        d.emission = f4(l.emission);
-        out.lights.push_back(d);
-    }
-    if (out.envLightIndex != ~0u) {
-        dev::Light& env = out.lights[out.envLightIndex];
-        env.type = LIGHT_INFINITE;
-        env.emission = f4(out.envRadiance);
-    }
+    buildLights(out, scene, positions);
+    buildTextures(out, scene);
     return out;
 }
 

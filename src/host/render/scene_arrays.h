@@ -3,6 +3,7 @@
 #pragma once
 
 #include "accel/bvh_builder.h"
+#include "render/environment.h"
 #include "scene/scene.h"
 #include "shared/types.h"
 
@@ -14,11 +15,19 @@ struct SceneArrays {
     std::vector<dev::BvhNode> nodes;
     std::vector<dev::Triangle> triangles;    // BVH order
     std::vector<dev::TriangleInfo> infos;    // BVH order
+    std::vector<uint32_t> order;             // order[i] = input triangle at BVH position i
     std::vector<dev::Vertex> vertices;       // all meshes, concatenated
     std::vector<dev::Material> materials;
-    std::vector<dev::Light> lights;
+    std::vector<dev::Light> lights;          // each with its power-proportional select_pdf
+    std::vector<float> lightCdf;             // lights.size() + 1 entries, for selection
+    std::vector<int32_t> triangleLight;      // BVH order: index into lights, or -1
     glm::vec3 envRadiance{0.0f};             // sum of constant infinite lights
     uint32_t envLightIndex = ~0u;            // one entry in `lights` stands for all of them
+    EnvironmentArrays environment;           // the image of the infinite light, if any
+    glm::mat3 envLightFromWorld{1.0f};
+    std::vector<dev::TextureInfo> textures;
+    std::vector<dev::float4> texels;         // all textures' texels
+    float sceneRadius = 1.0f;                // bounding sphere of the geometry (light power)
     int bvhDepth = 0;
     double bvhSeconds = 0.0;
     size_t sceneTriangles = 0;               // before the placeholder added to empty scenes

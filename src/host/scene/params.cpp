@@ -23,11 +23,11 @@ const TypeInfo kTypes[] = {
     {"vector3", ParamType::Vector3},   {"normal", ParamType::Normal},
     {"normal3", ParamType::Normal},    {"rgb", ParamType::Rgb},
     {"spectrum", ParamType::Spectrum}, {"blackbody", ParamType::Blackbody},
-    {"string", ParamType::String},
+    {"string", ParamType::String},     {"texture", ParamType::Texture},
 };
 
 bool isNumericType(ParamType t) {
-    return t != ParamType::Bool && t != ParamType::String && t != ParamType::Spectrum;
+    return t != ParamType::Bool && t != ParamType::String && t != ParamType::Spectrum && t != ParamType::Texture;
 }
 
 // Values per item for the numeric types.
@@ -88,8 +88,6 @@ ParamList ParamList::parse(TokenStream& tokens, const std::string& context) {
         p.typeName = words[0];
         p.name = words[1];
         p.loc = decl.loc();
-        if (p.typeName == "texture")
-            failAt(decl, "textures are not supported yet (parameter \"" + p.name + "\" of " + context + ")");
         bool known = false;
         for (const TypeInfo& t : kTypes)
             if (p.typeName == t.name) {
@@ -128,7 +126,7 @@ ParamList ParamList::parse(TokenStream& tokens, const std::string& context) {
         }
 
         // Decide what kind of values this parameter holds, then convert each.
-        bool asStrings = p.type == ParamType::String ||
+        bool asStrings = p.type == ParamType::String || p.type == ParamType::Texture ||
                          (p.type == ParamType::Spectrum && values[0].kind == Token::Kind::String);
         for (const Token& v : values) {
             p.valueLine.push_back(v.line);
@@ -250,6 +248,13 @@ std::optional<glm::vec3> ParamList::getPoint3(const std::string& name) {
     if (!p) return std::nullopt;
     requireSingle(*p, 3);
     return glm::vec3(float(p->numbers[0]), float(p->numbers[1]), float(p->numbers[2]));
+}
+
+std::optional<std::string> ParamList::getTexture(const std::string& name) {
+    const Param* p = lookup(name, {ParamType::Texture}, "texture");
+    if (!p) return std::nullopt;
+    requireSingle(*p, 1);
+    return p->strings[0];
 }
 
 const Param* ParamList::getArray(const std::string& name, ParamType type) {

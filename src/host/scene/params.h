@@ -20,7 +20,8 @@
 namespace kettle {
 
 enum class ParamType {
-    Bool, Integer, Float, Point2, Vector2, Point3, Vector3, Normal, Rgb, Spectrum, Blackbody, String
+    Bool, Integer, Float, Point2, Vector2, Point3, Vector3, Normal, Rgb, Spectrum, Blackbody, String,
+    Texture  // the name of a texture (one string)
 };
 
 // What a spectrum describes, which decides its valid range (pbrt-v4's SpectrumType).
@@ -37,7 +38,8 @@ struct Param {
     SourceLoc loc;         // the "type name" declaration
 
     // Values: numbers for the numeric types (integers are stored exactly) and for a spectrum
-    // given as lambda/value pairs; strings for string and a named spectrum; bools for bool.
+    // given as lambda/value pairs; strings for string, texture and a named spectrum; bools for
+    // bool.
     std::vector<double> numbers;
     std::vector<std::string> strings;
     std::vector<uint8_t> bools;
@@ -80,6 +82,8 @@ public:
         return getString(name).value_or(def);
     }
     std::optional<glm::vec3> getPoint3(const std::string& name);
+    // A `texture` parameter: the texture's name.
+    std::optional<std::string> getTexture(const std::string& name);
     // A spectrum given as `rgb`, `spectrum` (named or lambda/value pairs) or `blackbody`.
     std::optional<glm::vec3> getSpectrum(const std::string& name, SpectrumUse use);
     // Whole arrays (mesh data): the parameter if present, checked to be `type`.

@@ -12,10 +12,20 @@
 //   in RGB that normalisation is the identity, so an rgb value is used as is, times `scale`.
 // - Light "power" / "illuminance": like pbrt-v4, the emission is rescaled to the photometric
 //   target and `scale` still multiplies it (k_e * Y(emission) = scale * target). A target <= 0 is
-//   an error here, where pbrt-v4 silently ignores it.
+//   an error here, where pbrt-v4 silently ignores it. For an environment image, k_e is the map's
+//   true upper-hemisphere illuminance (each texel weighted by its solid angle); pbrt-v4 weights
+//   equal-area texels by 2 pi / texels, half their solid angle, and so lands at twice the target.
+// - Images: 8- and 16-bit images are sRGB-decoded unless a texture says "linear" (pbrt-v4 does so
+//   only for .png files by default); float images are linear.
+// - Environment map texels that are negative, NaN or Inf become 0 with a warning (pbrt-v4 stops
+//   on NaN and Inf); texture texels that are NaN or Inf are an error.
+// - Textures, like named materials, may be defined after the material that uses them (pbrt-v4
+//   creates materials after all textures); a name never defined is an error at its use.
+// - An area light on a shape whose material is "interface" is dropped with a warning (pbrt-v4).
 #include "scene/scene.h"
 
 #include "scene/file_io.h"
+#include "scene/image.h"
 #include "scene/params.h"
 #include "scene/ply.h"
 #include "scene/shapes.h"
@@ -62,12 +72,17 @@ bool contains(std::initializer_list<const char*> names, const std::string& s) {
     return false;
 }
 
-// For a type string naming a variant we do not handle: pbrt-v4 knows it (unsupported) or not
-// (unknown). Either way the message lists what we do support.
+// For a value naming a variant we do not handle: pbrt-v4 knows it (unsupported) or not
+// (unknown). Either way the message lists what we do support. `key` decides which.
+[[noreturn]] void failChoice(const SourceLoc& loc, const std::string& value, const std::string& key, const char* what,
+                             std::initializer_list<const char*> supported, std::initializer_list<const char*> pbrtOnly) {
+    std::string kind = contains(pbrtOnly, key) ? "unsupported " : "unknown ";
+    failAt(loc, kind + what + " " + inQuotes(value) + " (supported: " + join(supported) + ")");
+}
+
 [[noreturn]] void failType(const Token& type, const char* what, std::initializer_list<const char*> supported,
                            std::initializer_list<const char*> pbrtOnly) {
-    std::string kind = contains(pbrtOnly, type.text) ? "unsupported " : "unknown ";
-    fail(type, kind + what + " " + inQuotes(type.text) + " (supported: " + join(supported) + ")");
+    failChoice(type.loc(), type.text, type.text, what, supported, pbrtOnly);
 }
 
 bool finiteMatrix(const glm::mat4& m) {
@@ -79,12 +94,46 @@ bool finiteMatrix(const glm::mat4& m) {
 
 bool finiteVec(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
-// Everything the graphics state holds that we support (pbrt-v4 keeps more: reverse orientation,
-// media, area light, colour space), saved and restored whole by AttributeBegin/End.
+// Illuminance of an environment map (at scale 1) on an upward (+z in light space) surface: the
+// integral of Y(L) cos(theta) over the upper hemisphere, each texel weighted by its solid angle.
+// Equal-area texels all cover 4 pi / texels, with cos(theta) = 1 - (|u'| + |v'|)^2 at the texel
+// centre (u', v' in [-1, 1]; the inner diamond is the upper hemisphere): the midpoint rule, within
+// 4 / texels of the truth for a constant map. Lat-long rows (row 0 at +z, theta = pi v) are
+// integrated exactly over theta, so a constant map gives pi * Y exactly.
+double upperHemisphereIlluminance(const SceneLight& light) {
+    const int w = light.width, h = light.height;
+    const SceneLight::Mapping mapping = light.mapping;
+    double sum = 0.0;
+    for (int y = 0; y < h; ++y) {
+        double rowWeight = 0.0;  // lat-long: integral of cos over one texel of this row
+        if (mapping == SceneLight::Mapping::LatLong) {
+            double t0 = kPi * y / h, t1 = std::min(kPi * (y + 1) / h, kPi / 2);
+            if (t0 >= kPi / 2) break;
+            rowWeight = (2.0 * kPi / w) * 0.5 * (std::sin(t1) * std::sin(t1) - std::sin(t0) * std::sin(t0));
+        }
+        for (int x = 0; x < w; ++x) {
+            const float* c = &light.rgb[3 * (size_t(y) * size_t(w) + size_t(x))];
+            double weight = rowWeight;
+            if (mapping == SceneLight::Mapping::EqualAreaSquare) {
+                double s = std::fabs(2.0 * (x + 0.5) / w - 1.0) + std::fabs(2.0 * (y + 0.5) / h - 1.0);
+                if (s >= 1.0) continue;
+                weight = (1.0 - s * s) * 4.0 * kPi / (double(w) * h);
+            }
+            sum += weight * (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]);
+        }
+    }
+    return sum;
+}
+
+// Everything the graphics state holds that we support (pbrt-v4 keeps more: media, colour space),
+// saved and restored whole by AttributeBegin/End.
 struct GraphicsState {
     glm::mat4 ctm{1.0f};
     int material = 0;   // index into Scene::materials
     int namedRef = -1;  // or, >= 0: a NamedMaterial not yet defined (index into namedRefs_)
+    glm::vec3 areaEmission{0.0f};  // AreaLightSource "diffuse": L * scale for the shapes to come
+    bool areaTwoSided = false;
+    bool reverseOrientation = false;  // ReverseOrientation toggles it
 };
 
 class Parser {
@@ -141,13 +190,15 @@ private:
             {"MakeNamedMaterial", Block::World, &Parser::makeNamedMaterial},
             {"NamedMaterial", Block::World, &Parser::namedMaterial},
             {"LightSource", Block::World, &Parser::lightSource},
+            {"AreaLightSource", Block::World, &Parser::areaLightSource},
+            {"ReverseOrientation", Block::World, &Parser::reverseOrientation},
+            {"Texture", Block::World, &Parser::texture},
         };
         // pbrt-v4 directives we do not read (yet): refused by name, not as unknown words.
         static const char* const kUnsupported[] = {
-            "AreaLightSource", "MakeNamedMedium", "MediumInterface", "Texture", "ObjectBegin",
-            "ObjectEnd", "ObjectInstance", "ReverseOrientation", "CoordinateSystem",
-            "CoordSysTransform", "TransformBegin", "TransformEnd", "ColorSpace", "Option",
-            "Attribute", "TransformTimes", "ActiveTransform", "Accelerator", "Import",
+            "MakeNamedMedium", "MediumInterface", "ObjectBegin", "ObjectEnd", "ObjectInstance",
+            "CoordinateSystem", "CoordSysTransform", "TransformBegin", "TransformEnd", "ColorSpace",
+            "Option", "Attribute", "TransformTimes", "ActiveTransform", "Accelerator", "Import",
         };
 
         for (const Directive& d : kDirectives) {
@@ -337,6 +388,22 @@ private:
         return p ? ps.describe(*p) : "parameter " + inQuotes(name) + " of " + ps.context();
     }
 
+    // A pbrt-v4 parameter we know but do not implement, if given.
+    static void rejectUnsupported(const ParamList& ps, const char* name, const std::string& why) {
+        if (ps.has(name)) ps.fail(name, "unsupported " + describeOf(ps, name) + " (" + why + ")");
+    }
+
+    // A string parameter choosing one of `supported` (`def` if absent); other values fail at the
+    // value. Its first word decides unsupported vs unknown, so pbrt's "gamma 2.2" is known.
+    static std::string choice(ParamList& ps, const char* name, const char* def, const char* what,
+                              std::initializer_list<const char*> supported,
+                              std::initializer_list<const char*> pbrtOnly) {
+        std::string v = ps.getString(name, def);
+        if (!contains(supported, v))
+            failChoice(ps.find(name)->valueLoc(0), v, v.substr(0, v.find(' ')), what, supported, pbrtOnly);
+        return v;
+    }
+
     // --- Transforms: each post-multiplies the CTM (CTM = CTM * T), as pbrt does -------------------
 
     void identity(const Token&) { gs_.ctm = glm::mat4(1.0f); }
@@ -429,16 +496,72 @@ private:
             resolved[i] = it->second;
         }
         for (const auto& [mesh, ref] : pendingMeshes_) scene_.meshes[mesh].material = resolved[ref];
+        // Textures may likewise be defined after the materials that use them.
+        for (const PendingTexture& p : pendingTextures_) {
+            auto it = textures_.find(p.name);
+            if (it == textures_.end()) failAt(p.loc, "undefined texture " + inQuotes(p.name));
+            scene_.materials[p.material].reflectanceTexture = it->second;
+        }
+        // pbrt-v4 makes no area light for a shape with the "interface" material: it has no surface.
+        for (SceneMesh& m : scene_.meshes) {
+            if (scene_.materials[size_t(m.material)].type != SceneMaterial::Type::Interface) continue;
+            if (m.emission == glm::vec3(0.0f)) continue;
+            scene_.warnings.push_back(m.loc.str() + ": area light ignored: the shape's material is \"interface\"");
+            m.emission = glm::vec3(0.0f);
+            m.twoSided = false;
+        }
     }
 
     // --- Materials -------------------------------------------------------------------------------
 
+    // roughness, or uroughness/vroughness (which default to roughness), and remaproughness, as
+    // pbrt-v4's conductor and dielectric read them.
+    static void readRoughness(ParamList& ps, SceneMaterial& m) {
+        // pbrt-v4 reports roughness unused when both uroughness and vroughness are given, and so
+        // do we.
+        std::optional<float> u = ps.getFloat("uroughness"), v = ps.getFloat("vroughness");
+        if (u && v && ps.has("roughness"))
+            ps.fail("roughness", describeOf(ps, "roughness") + " is unused: uroughness and vroughness override it");
+        float rough = (u && v) ? 0.0f : ps.getFloat("roughness", 0.0f);
+        float ur = u.value_or(rough), vr = v.value_or(rough);
+        for (const char* n : {"roughness", "uroughness", "vroughness"}) {
+            std::optional<float> x = ps.has(n) ? ps.getFloat(n) : std::nullopt;
+            if (x && *x < 0.0f) ps.fail(n, describeOf(ps, n) + " must be >= 0");
+        }
+        // Trowbridge-Reitz (GGX) alpha: sqrt(roughness) when remapping, as pbrt-v4.
+        bool remap = ps.getBool("remaproughness", true);
+        m.alphaX = remap ? std::sqrt(ur) : ur;
+        m.alphaY = remap ? std::sqrt(vr) : vr;
+    }
+
+    // The callers append the result to Scene::materials at once: a pending texture reference
+    // records that index.
     SceneMaterial makeMaterial(const std::string& type, const SourceLoc& typeLoc, ParamList& ps) {
+        if (!contains({"diffuse", "conductor", "dielectric", "interface"}, type)) {
+            std::string kind = contains({"coateddiffuse", "coatedconductor", "thindielectric", "diffusetransmission",
+                                         "hair", "measured", "mix", "subsurface"},
+                                        type)
+                                   ? "unsupported "
+                                   : "unknown ";
+            failAt(typeLoc, kind + "material " + inQuotes(type) + " (supported: diffuse, conductor, dielectric, interface)");
+        }
         ps.reject("normalmap", "normal maps are not supported yet");
+        for (const Param& p : ps.params())
+            if (p.type == ParamType::Texture && !(type == "diffuse" && p.name == "reflectance"))
+                failAt(p.loc, "textures are only supported for diffuse reflectance (" + ps.describe(p) + ")");
+
         SceneMaterial m;
         if (type == "diffuse") {
             m.type = SceneMaterial::Type::Diffuse;
-            m.reflectance = ps.getSpectrum("reflectance", SpectrumUse::Albedo).value_or(glm::vec3(0.5f));
+            const Param* r = ps.find("reflectance");
+            if (r && r->type == ParamType::Texture) {
+                std::string tex = *ps.getTexture("reflectance");
+                auto it = textures_.find(tex);
+                if (it != textures_.end()) m.reflectanceTexture = it->second;
+                else pendingTextures_.push_back({scene_.materials.size(), tex, r->valueLoc(0)});
+            } else {
+                m.reflectance = ps.getSpectrum("reflectance", SpectrumUse::Albedo).value_or(glm::vec3(0.5f));
+            }
         } else if (type == "conductor") {
             m.type = SceneMaterial::Type::Conductor;
             if (ps.has("reflectance") && (ps.has("eta") || ps.has("k")))
@@ -454,29 +577,20 @@ private:
                 m.eta = ps.getSpectrum("eta", SpectrumUse::Unbounded).value_or(*namedSpectrumRGB("metal-Cu-eta"));
                 m.k = ps.getSpectrum("k", SpectrumUse::Unbounded).value_or(*namedSpectrumRGB("metal-Cu-k"));
             }
-            // uroughness/vroughness default to roughness; pbrt-v4 reports roughness unused when
-            // both are given, and so do we.
-            std::optional<float> u = ps.getFloat("uroughness"), v = ps.getFloat("vroughness");
-            if (u && v && ps.has("roughness"))
-                ps.fail("roughness", describeOf(ps, "roughness") + " is unused: uroughness and vroughness override it");
-            float rough = (u && v) ? 0.0f : ps.getFloat("roughness", 0.0f);
-            float ur = u.value_or(rough), vr = v.value_or(rough);
-            for (const char* n : {"roughness", "uroughness", "vroughness"}) {
-                std::optional<float> x = ps.has(n) ? ps.getFloat(n) : std::nullopt;
-                if (x && *x < 0.0f) ps.fail(n, describeOf(ps, n) + " must be >= 0");
-            }
-            // Trowbridge-Reitz (GGX) alpha: sqrt(roughness) when remapping, as pbrt-v4.
-            bool remap = ps.getBool("remaproughness", true);
-            m.alphaX = remap ? std::sqrt(ur) : ur;
-            m.alphaY = remap ? std::sqrt(vr) : vr;
+            readRoughness(ps, m);
+        } else if (type == "dielectric") {
+            m.type = SceneMaterial::Type::Dielectric;
+            // pbrt-v4 also takes a spectral eta (dispersion), which one RGB path cannot follow.
+            const Param* eta = ps.find("eta");
+            if (eta && eta->type != ParamType::Float)
+                ps.fail("eta", describeOf(ps, "eta") + " is " + eta->typeName +
+                                   ": kettle renders RGB and needs a float eta (e.g. \"float eta\" 1.5)");
+            m.dielectricEta = ps.getFloat("eta", 1.5f);
+            if (!(m.dielectricEta > 0.0f) || !std::isfinite(m.dielectricEta))
+                ps.fail("eta", describeOf(ps, "eta") + " must be > 0");
+            readRoughness(ps, m);
         } else {
-            std::string kind = contains({"coateddiffuse", "coatedconductor", "dielectric", "thindielectric",
-                                         "diffusetransmission", "hair", "interface", "measured", "mix",
-                                         "subsurface"},
-                                        type)
-                                   ? "unsupported "
-                                   : "unknown ";
-            failAt(typeLoc, kind + "material " + inQuotes(type) + " (supported: diffuse, conductor)");
+            m.type = SceneMaterial::Type::Interface;
         }
         ps.checkAllUsed();
         return m;
@@ -517,6 +631,77 @@ private:
         }
     }
 
+    // --- Textures --------------------------------------------------------------------------------
+
+    void texture(const Token& t) {
+        Token name = expectString(t, "a texture name");
+        Token type = expectString(t, "a texture type");
+        Token cls = expectString(t, "a texture class");
+        ParamList ps = ParamList::parse(tokens_, "Texture " + inQuotes(name.text));
+        if (type.text != "spectrum") failType(type, "texture type", {"spectrum"}, {"float"});
+        if (cls.text != "imagemap")
+            failType(cls, "texture class", {"imagemap"},
+                     {"bilerp", "checkerboard", "constant", "directionmix", "dots", "fbm", "marble", "mix", "ptex",
+                      "scale", "windy", "wrinkled"});
+        auto it = textures_.find(name.text);
+        if (it != textures_.end())
+            fail(name, "texture " + inQuotes(name.text) + " is already defined at " +
+                           scene_.textures[size_t(it->second)].loc.str());
+
+        SceneTexture tex;
+        tex.name = name.text;
+        tex.loc = t.loc();
+        std::optional<std::string> file = ps.getString("filename");
+        if (!file) fail(t, "Texture " + inQuotes(name.text) + " needs a \"string filename\" parameter");
+        std::string encoding = choice(ps, "encoding", "sRGB", "encoding", {"sRGB", "linear"}, {"gamma"});
+        choice(ps, "wrap", "repeat", "wrap mode", {"repeat"}, {"black", "clamp", "octahedralsphere"});
+        choice(ps, "filter", "bilinear", "filter", {"bilinear"}, {"point", "trilinear", "ewa", "EWA"});
+        choice(ps, "mapping", "uv", "texture mapping", {"uv"}, {"spherical", "cylindrical", "planar"});
+        tex.uscale = ps.getFloat("uscale", 1.0f);
+        tex.vscale = ps.getFloat("vscale", 1.0f);
+        tex.udelta = ps.getFloat("udelta", 0.0f);
+        tex.vdelta = ps.getFloat("vdelta", 0.0f);
+        ps.checkAllUsed();  // before the (slow) image read
+
+        tex.filename = resolve(*file);
+        RgbImage img = readRgbImage(tex.filename, encoding == "linear" ? ImageEncoding::Linear : ImageEncoding::SRGB,
+                                    t.loc());
+        for (size_t i = 0; i < img.rgb.size(); ++i)
+            if (!std::isfinite(img.rgb[i])) {
+                size_t texel = i / 3;
+                fail(t, "image " + inQuotes(tex.filename) + " of texture " + inQuotes(name.text) +
+                            " has NaN or infinite texels (the first at x " + std::to_string(texel % size_t(img.width)) +
+                            ", y " + std::to_string(texel / size_t(img.width)) + ")");
+            }
+        tex.width = img.width;
+        tex.height = img.height;
+        tex.rgb = std::move(img.rgb);
+        textures_[name.text] = int(scene_.textures.size());
+        scene_.textures.push_back(std::move(tex));
+    }
+
+    // --- Area lights and orientation: graphics state for the shapes that follow ---------------------
+
+    void areaLightSource(const Token& t) {
+        Token type = expectString(t, "an area light type");
+        ParamList ps = ParamList::parse(tokens_, "AreaLightSource " + inQuotes(type.text));
+        if (type.text != "diffuse") failType(type, "area light", {"diffuse"}, {});
+        rejectUnsupported(ps, "power", "give L and scale");
+        rejectUnsupported(ps, "filename", "emission images are not supported");
+        // Negative L fails in getSpectrum; zero is allowed and makes no light.
+        glm::vec3 L = ps.getSpectrum("L", SpectrumUse::Illuminant).value_or(glm::vec3(1.0f));
+        float scale = ps.getFloat("scale", 1.0f);
+        if (scale < 0.0f) ps.fail("scale", describeOf(ps, "scale") + " must be >= 0");
+        bool twoSided = ps.getBool("twosided", false);
+        ps.checkAllUsed();
+        glm::vec3 emission = L * scale;
+        if (!finiteVec(emission)) fail(t, "the area light's emission is not finite");
+        gs_.areaEmission = emission;
+        gs_.areaTwoSided = twoSided;
+    }
+
+    void reverseOrientation(const Token&) { gs_.reverseOrientation = !gs_.reverseOrientation; }
+
     // --- Shapes ----------------------------------------------------------------------------------
 
     void shape(const Token& t) {
@@ -531,7 +716,9 @@ private:
                      {"bilinearmesh", "curve", "cylinder", "disk", "loopsubdiv"});
         ps.checkAllUsed();
 
-        transformMesh(mesh, gs_.ctm, t.loc());
+        transformMesh(mesh, gs_.ctm, t.loc(), gs_.reverseOrientation);
+        mesh.emission = gs_.areaEmission;
+        mesh.twoSided = gs_.areaTwoSided;
         mesh.material = gs_.material;
         mesh.loc = t.loc();
         if (gs_.namedRef >= 0) {
@@ -624,13 +811,14 @@ private:
         float scale = ps.getFloat("scale", 1.0f);
         if (scale < 0.0f) ps.fail("scale", describeOf(ps, "scale") + " must be >= 0");
         // pbrt-v4 rescales an emitter to a photometric target *and* keeps `scale` as a factor
-        // on top: target luminance (power, illuminance) times scale.
+        // on top: target luminance (power, illuminance) times scale. kE * Y(colour) is the
+        // quantity the target names, at scale 1.
         auto rescale = [&](const char* param, glm::vec3 colour, double kE) {
             std::optional<float> target = ps.getFloat(param);
             if (!target) return colour * scale;
             if (!(*target > 0.0f)) ps.fail(param, describeOf(ps, param) + " must be > 0");
             float y = luminance(colour);
-            if (!(y > 0.0f)) ps.fail(param, describeOf(ps, param) + " cannot be met: the emission has zero luminance");
+            if (!(kE * y > 0.0)) ps.fail(param, describeOf(ps, param) + " cannot be met: the emission has zero luminance");
             // In double, and range-checked: converting an out-of-range double to float is UB.
             double factor = double(scale) * *target / (kE * y);
             if (!(factor <= double(FLT_MAX))) fail(t, "the light's emission is not finite");
@@ -658,16 +846,56 @@ private:
             light.direction = w / len;
         } else if (type.text == "infinite") {
             light.type = SceneLight::Type::Infinite;
-            ps.reject("filename", "environment map images are not supported yet");
-            glm::vec3 L = ps.getSpectrum("L", SpectrumUse::Illuminant).value_or(glm::vec3(1.0f));
-            // A constant L gives an upward-facing surface illuminance pi * Y(L).
-            light.emission = rescale("illuminance", L, kPi);
+            light.worldFromLight = gs_.ctm;
+            rejectUnsupported(ps, "portal", "portal lights are not supported");
+            std::optional<std::string> file = ps.getString("filename");
+            if (file && ps.has("L")) ps.fail("L", describeOf(ps, "L") + ": give either L or filename, not both");
+            if (!file) {
+                glm::vec3 L = ps.getSpectrum("L", SpectrumUse::Illuminant).value_or(glm::vec3(1.0f));
+                // A constant L gives an upward-facing surface illuminance pi * Y(L).
+                light.emission = rescale("illuminance", L, kPi);
+            } else {
+                environmentMap(t, resolve(*file), light);
+                // The texels stay as in the file; emission is their multiplier (scale, and the
+                // illuminance factor) in every channel, applied by the renderer per texel.
+                light.emission = rescale("illuminance", glm::vec3(1.0f), upperHemisphereIlluminance(light));
+            }
         } else {
             failType(type, "light", {"point", "distant", "infinite"}, {"spot", "goniometric", "projection"});
         }
         ps.checkAllUsed();
         if (!finiteVec(light.emission)) fail(t, "the light's emission is not finite");
         scene_.lights.push_back(light);
+    }
+
+    // Reads an infinite light's image into `light`: PNG and other integer images sRGB-decoded;
+    // the aspect ratio picks the mapping; bad texels become 0 with a warning.
+    void environmentMap(const Token& t, const std::string& path, SceneLight& light) {
+        RgbImage img = readRgbImage(path, ImageEncoding::SRGB, t.loc());
+        const std::string name = "environment map " + inQuotes(path);
+        if (img.width == img.height) light.mapping = SceneLight::Mapping::EqualAreaSquare;
+        else if (img.width == 2 * img.height) light.mapping = SceneLight::Mapping::LatLong;
+        else
+            fail(t, name + " is " + std::to_string(img.width) + "x" + std::to_string(img.height) +
+                        ": it must be square (equal-area) or twice as wide as high (lat-long)");
+        // Count texels, replace only the offending channels.
+        size_t bad = 0;
+        for (size_t i = 0; i < img.rgb.size(); i += 3) {
+            bool any = false;
+            for (size_t c = i; c < i + 3; ++c)
+                if (!(img.rgb[c] >= 0.0f) || !std::isfinite(img.rgb[c])) {
+                    img.rgb[c] = 0.0f;
+                    any = true;
+                }
+            bad += any;
+        }
+        if (bad > 0)
+            scene_.warnings.push_back(t.loc().str() + ": " + name + ": replaced " + std::to_string(bad) +
+                                      " texels that were negative, NaN or Inf by 0");
+        light.filename = path;
+        light.width = img.width;
+        light.height = img.height;
+        light.rgb = std::move(img.rgb);
     }
 
     // --- State -----------------------------------------------------------------------------------
@@ -682,6 +910,13 @@ private:
     std::map<std::string, SourceLoc> namedMaterialLocs_;
     std::vector<std::pair<std::string, SourceLoc>> namedRefs_;  // NamedMaterial before definition
     std::vector<std::pair<size_t, int>> pendingMeshes_;         // (mesh, namedRefs_ index)
+    std::map<std::string, int> textures_;                       // name -> index into Scene::textures
+    struct PendingTexture {
+        size_t material;  // index into Scene::materials
+        std::string name;
+        SourceLoc loc;    // the reference
+    };
+    std::vector<PendingTexture> pendingTextures_;  // texture references before the definition
 };
 
 }  // namespace

@@ -73,7 +73,8 @@ bool fitsFloat(const glm::dvec3& v) {
 
 }  // namespace
 
-void transformMesh(SceneMesh& mesh, const glm::mat4& worldFromObject, const SourceLoc& loc) {
+void transformMesh(SceneMesh& mesh, const glm::mat4& worldFromObject, const SourceLoc& loc,
+                   bool reverseOrientation) {
     // Double precision: the normal matrix of a badly scaled transform loses little this way.
     const glm::dmat4 m(worldFromObject);
     if (!finite(m)) throw SceneError(loc, "the current transform is not finite");
@@ -94,8 +95,9 @@ void transformMesh(SceneMesh& mesh, const glm::mat4& worldFromObject, const Sour
         double len = glm::length(t);
         if (!(len > 0.0) || !std::isfinite(len)) throw SceneError(loc, "a transformed normal is degenerate");
         n = glm::vec3(t / len);
+        if (reverseOrientation) n = -n;  // pbrt-v4 negates a reversed mesh's normals too
     }
-    if (det < 0.0)
+    if ((det < 0.0) != reverseOrientation)
         for (size_t i = 0; i + 2 < mesh.indices.size(); i += 3) std::swap(mesh.indices[i + 1], mesh.indices[i + 2]);
 }
 

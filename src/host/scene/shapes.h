@@ -29,8 +29,12 @@ SceneMesh makeSphereMesh(float radius);
 // w for projective matrices), normals by its inverse transpose, renormalised. If the transform
 // swaps handedness, the winding of every triangle is reversed, so that the counter-clockwise
 // geometric normal cross(p1 - p0, p2 - p0) in world space is the one pbrt-v4 uses (pbrt flips its
-// geometric normal when transformSwapsHandedness). Throws SceneError at `loc` for a singular or
-// non-finite transform, or if a transformed position or normal is not finite.
-void transformMesh(SceneMesh& mesh, const glm::mat4& worldFromObject, const SourceLoc& loc);
+// geometric normal when transformSwapsHandedness). `reverseOrientation` (pbrt's
+// ReverseOrientation) flips the normals and reverses the winding once more, so the winding ends
+// up encoding reverseOrientation XOR swapsHandedness, as pbrt-v4's geometric normal does. Throws
+// SceneError at `loc` for a singular or non-finite transform, or if a transformed position or
+// normal is not finite.
+void transformMesh(SceneMesh& mesh, const glm::mat4& worldFromObject, const SourceLoc& loc,
+                   bool reverseOrientation = false);
 
 }  // namespace kettle

@@ -1,0 +1,74 @@
+// For tests: light sampling and pdfs in bulk, so the host can hold each sampler against its pdf
+// (chi-square) and check the environment map's coordinate mappings.
+#ifdef KETTLE_HAS_FP64
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#endif
+#include "shared/types.h"
+#include "common/rng.cl"
+#include "accel/triangle.cl"
+#include "integrator/path.cl"
+
+// Light `index` sampled from point p: out[2i] = (wi, pdf), out[2i+1] = (radiance, ok).
+__kernel void test_light_sample(__global const RenderParams* params, __global const Light* lights,
+                                __global const float* light_cdf, __global const float4* env_texels,
+                                __global const float* env_dist, uint index, float4 p, uint seed,
+                                __global float4* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    LightSet ls = light_set_make(params, lights, light_cdf, env_texels, env_dist);
+    Rng rng = rng_make(i, 0u, seed);
+    LightSample s;
+    bool ok = light_sample(&ls, &lights[index], p.xyz, rng_next2(&rng), &s);
+    out[2 * i] = ok ? (float4)(s.wi, s.pdf) : (float4)(0.0f);
+    out[2 * i + 1] = ok ? (float4)(s.radiance, 1.0f) : (float4)(0.0f);
+}
+
+// Solid-angle pdf and radiance of light `index` from p toward each direction dirs[i]
+// (triangle: found by intersecting the ray with it; 0 on a miss): out[i] = (radiance, pdf).
+__kernel void test_light_pdf(__global const RenderParams* params, __global const Light* lights,
+                             __global const float* light_cdf, __global const float4* env_texels,
+                             __global const float* env_dist, uint index, float4 p,
+                             __global const float4* dirs, __global float4* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    LightSet ls = light_set_make(params, lights, light_cdf, env_texels, env_dist);
+    __global const Light* l = &lights[index];
+    float3 w = dirs[i].xyz;
+    if (l->type == LIGHT_INFINITE) {
+        out[i] = (float4)(light_env_radiance(&ls, w), light_env_pdf(&ls, w));
+        return;
+    }
+    RayShear shear = ray_shear_make(p.xyz, w);
+    float t = INFINITY, b1, b2;
+    if (l->type == LIGHT_TRIANGLE &&
+        triangle_intersect(&shear, 0.0f, &t, l->position.xyz, l->p1.xyz, l->p2.xyz, &b1, &b2)) {
+        out[i] = (float4)(light_triangle_emitted(l, w), light_triangle_pdf(l, p.xyz, p.xyz + t * w));
+        return;
+    }
+    out[i] = (float4)(0.0f);
+}
+
+// Light selection: out[i] = chosen index for u = (i + 0.5) / count jittered by the hash.
+__kernel void test_light_select(__global const float* light_cdf, uint light_count, uint seed,
+                                __global uint* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    LightSet ls;
+    ls.cdf = light_cdf;
+    ls.count = light_count;
+    Rng rng = rng_make(i, 0u, seed);
+    out[i] = light_select(&ls, rng_next(&rng));
+}
+
+// Mapping round trips: out[i] = (square -> sphere -> square) - square for both mappings, and the
+// equal-area image of a uniform square point (for a uniformity test): out2[i] = (sphere dir, 0).
+__kernel void test_env_mappings(uint seed, __global float4* out, __global float4* out2, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    Rng rng = rng_make(i, 0u, seed);
+    float2 uv = rng_next2(&rng);
+    float3 d_ea = env_equal_area_square_to_sphere(uv);
+    float3 d_ll = env_latlong_to_sphere(uv);
+    out[i] = (float4)(env_equal_area_sphere_to_square(d_ea) - uv, env_sphere_to_latlong(d_ll) - uv);
+    out2[i] = (float4)(d_ea, length(d_ea));
+}

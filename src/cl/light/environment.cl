@@ -1,0 +1,127 @@
+// The environment image of the infinite light: direction <-> map coordinates for pbrt-v4's
+// equal-area octahedral square (Clarberg 2008) and for lat-long maps, nearest-texel radiance
+// (texels are constant over their area, so the piecewise-constant sampling distribution is
+// exactly proportional to luminance), and importance sampling with its solid-angle pdf.
+#ifndef KETTLE_LIGHT_ENVIRONMENT_CL
+#define KETTLE_LIGHT_ENVIRONMENT_CL
+
+#include "shared/types.h"
+#include "common/math.cl"
+
+typedef struct {
+    __global const float4* texels;
+    __global const float* dist;  // pdf per texel, conditional cdfs, marginal cdf
+    uint width, height, mapping;
+    float4 light_from_world[3];
+} Environment;
+
+// Unit square -> unit sphere, equal area (pbrt-v4's EqualAreaSquareToSphere convention).
+inline float3 env_equal_area_square_to_sphere(float2 p) {
+    float u = 2.0f * p.x - 1.0f, v = 2.0f * p.y - 1.0f;
+    float up = fabs(u), vp = fabs(v);
+    float signed_distance = 1.0f - (up + vp);
+    float d = fabs(signed_distance);
+    float r = 1.0f - d;
+    float phi = (r == 0.0f ? 1.0f : (vp - up) / r + 1.0f) * (PI_F / 4.0f);
+    float z = copysign(1.0f - r * r, signed_distance);
+    float cos_phi = copysign(cos(phi), u), sin_phi = copysign(sin(phi), v);
+    float s = r * safe_sqrt(2.0f - r * r);
+    return (float3)(cos_phi * s, sin_phi * s, z);
+}
+
+// Its inverse.
+inline float2 env_equal_area_sphere_to_square(float3 d) {
+    float x = fabs(d.x), y = fabs(d.y), z = fabs(d.z);
+    float r = safe_sqrt(1.0f - z);
+    float a = fmax(x, y), b = fmin(x, y);
+    float t = a == 0.0f ? 0.0f : b / a;
+    float phi = atan(t) * (2.0f / PI_F);
+    if (x < y) phi = 1.0f - phi;
+    float v = phi * r, u = r - v;
+    if (d.z < 0.0f) {
+        float tmp = u;
+        u = 1.0f - v;
+        v = 1.0f - tmp;
+    }
+    u = copysign(u, d.x);
+    v = copysign(v, d.y);
+    return (float2)(0.5f * (u + 1.0f), 0.5f * (v + 1.0f));
+}
+
+// Lat-long with +z up: u = phi / 2 pi (phi = atan2(y, x) in [0, 2 pi)), v = theta / pi.
+inline float3 env_latlong_to_sphere(float2 p) {
+    float phi = 2.0f * PI_F * p.x, theta = PI_F * p.y;
+    float st = sin(theta);
+    return (float3)(st * cos(phi), st * sin(phi), cos(theta));
+}
+
+inline float2 env_sphere_to_latlong(float3 d) {
+    float phi = atan2(d.y, d.x);
+    if (phi < 0.0f) phi += 2.0f * PI_F;
+    // atan2 rather than acos(z): acos loses precision near the poles.
+    return (float2)(phi * (0.5f * INV_PI_F), atan2(length(d.xy), d.z) * INV_PI_F);
+}
+
+inline float3 env_to_light(const Environment* e, float3 w) {
+    return (float3)(dot(e->light_from_world[0].xyz, w), dot(e->light_from_world[1].xyz, w),
+                    dot(e->light_from_world[2].xyz, w));
+}
+
+inline float3 env_to_world(const Environment* e, float3 w) {  // the rows form a rotation
+    return e->light_from_world[0].xyz * w.x + e->light_from_world[1].xyz * w.y + e->light_from_world[2].xyz * w.z;
+}
+
+inline uint env_texel_index(const Environment* e, float2 uv) {
+    uint x = min((uint)(uv.x * (float)e->width), e->width - 1u);
+    uint y = min((uint)(uv.y * (float)e->height), e->height - 1u);
+    return y * e->width + x;
+}
+
+inline float2 env_uv_of(const Environment* e, float3 w_light) {
+    return e->mapping == ENV_MAPPING_LATLONG ? env_sphere_to_latlong(w_light) : env_equal_area_sphere_to_square(w_light);
+}
+
+// Solid-angle pdf of direction w_light given the pdf over the unit square.
+inline float env_pdf_from_uv(const Environment* e, float pdf_uv, float3 w_light) {
+    if (e->mapping == ENV_MAPPING_EQUAL_AREA) return pdf_uv * INV_4PI_F;
+    float sin_theta = safe_sqrt(1.0f - w_light.z * w_light.z);
+    return sin_theta > 0.0f ? pdf_uv / (2.0f * PI_F * PI_F * sin_theta) : 0.0f;
+}
+
+// Image radiance toward world direction w (without the constant part), and its pdf.
+inline float3 env_lookup(const Environment* e, float3 w, float* pdf) {
+    float3 wl = env_to_light(e, w);
+    uint i = env_texel_index(e, env_uv_of(e, wl));
+    *pdf = env_pdf_from_uv(e, e->dist[i], wl);
+    return e->texels[i].xyz;
+}
+
+// Index k with cdf[k] <= u < cdf[k + 1] among n bins, and the position within the bin.
+inline uint env_search(__global const float* cdf, uint n, float u, float* frac) {
+    uint lo = 0, hi = n;
+    while (hi - lo > 1u) {
+        uint mid = (lo + hi) / 2u;
+        if (cdf[mid] <= u) lo = mid; else hi = mid;
+    }
+    float width = cdf[lo + 1] - cdf[lo];
+    *frac = width > 0.0f ? clamp((u - cdf[lo]) / width, 0.0f, 0.99999994f) : 0.5f;
+    return lo;
+}
+
+// World direction, its image radiance and its solid-angle pdf.
+inline float3 env_sample(const Environment* e, float2 u, float3* w, float* pdf) {
+    uint wdt = e->width, h = e->height;
+    __global const float* conditional = e->dist + wdt * h;
+    __global const float* marginal = conditional + h * (wdt + 1u);
+    float fy, fx;
+    uint row = env_search(marginal, h, u.y, &fy);
+    uint col = env_search(conditional + row * (wdt + 1u), wdt, u.x, &fx);
+    float2 uv = (float2)(((float)col + fx) / (float)wdt, ((float)row + fy) / (float)h);
+    float3 wl = e->mapping == ENV_MAPPING_LATLONG ? env_latlong_to_sphere(uv) : env_equal_area_square_to_sphere(uv);
+    uint i = row * wdt + col;
+    *pdf = env_pdf_from_uv(e, e->dist[i], wl);
+    *w = env_to_world(e, wl);
+    return e->texels[i].xyz;
+}
+
+#endif
