@@ -237,6 +237,39 @@ TEST(Render, GlassAndInterfaceSpheresConserveRadiance) {
     for (size_t i = 0; i < bare.rgb.size(); ++i) ASSERT_NEAR(withBubble.rgb[i], bare.rgb[i], 1e-4f * bare.rgb[i]) << i;
 }
 
+// A diffuse imagemap (2x2 texels) seen from above under a distant light of irradiance pi gives
+// radiance = albedo. Point-sampled pixel centres land on texel centres, where the bilinear
+// lookup returns the texel itself; pbrt-v4's convention puts image row 0 at v = 1 (lookup at
+// (u, 1 - v)), and image right is world -x for this LookAt.
+TEST(Render, DiffuseImageTextureFollowsPbrtOrientation) {
+    Scene s = baseScene(2, {0, 0, 2}, {0, 0, 0}, {0, 1, 0}, 2.0f * glm::degrees(std::atan(0.5f)));
+    s.filter.type = SceneFilter::Type::Box;
+    s.filter.xRadius = s.filter.yRadius = 1e-4f;
+    SceneTexture tex;
+    tex.name = "checker";
+    tex.width = tex.height = 2;
+    tex.rgb = {0.1f, 0.2f, 0.3f,   0.4f, 0.5f, 0.6f,    // row 0 (top: v near 1): u < 0.5, u > 0.5
+               0.7f, 0.8f, 0.9f,   0.15f, 0.25f, 0.35f};  // row 1 (bottom: v near 0)
+    s.textures.push_back(tex);
+    SceneMaterial m;
+    m.reflectanceTexture = 0;
+    SceneMesh quad;
+    quad.positions = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+    quad.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    quad.indices = {0, 1, 2, 0, 2, 3};
+    quad.material = addMaterial(s, m);
+    s.meshes.push_back(quad);
+    addLight(s, SceneLight::Type::Distant, glm::vec3((float)M_PI), {0, 0, 1});
+    s.integrator.maxDepth = 1;
+    Image img = render(s, 4);
+    // Pixel (0, 0) (top left) looks at world (+0.5, +0.5): u = 0.75, v = 0.75 -> texel row 0, col 1.
+    auto texel = [&](int row, int col) { return glm::vec3(tex.rgb[3 * (2 * row + col)], tex.rgb[3 * (2 * row + col) + 1], tex.rgb[3 * (2 * row + col) + 2]); };
+    glm::vec3 expected[2][2] = {{texel(0, 1), texel(0, 0)}, {texel(1, 1), texel(1, 0)}};
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 2; ++x)
+            for (int c = 0; c < 3; ++c) EXPECT_NEAR(img.pixel(x, y)[c], expected[y][x][c], 1e-4f) << x << "," << y;
+}
+
 // Image-wide mean difference of two renders in standard errors.
 double meanDifferenceZ(const Image& a, const Image& b) {
     double d = 0.0, v = 0.0;

@@ -14,6 +14,7 @@
 #include "geometry/surface.cl"
 #include "bsdf/bsdf.cl"
 #include "light/lights.cl"
+#include "texture/texture.cl"
 
 // Vertices an interface material may add to a path beyond max_depth (they do not scatter, so
 // they do not count as depth; the cap keeps a ray between stacked interfaces from looping).
@@ -27,6 +28,8 @@ typedef struct {
     __global const Vertex* verts;
     __global const Material* materials;
     __global const int* tri_light;  // BVH order: the triangle's light, or -1
+    __global const TextureInfo* textures;
+    __global const float4* texels;
     LightSet lights;
 } SceneView;
 
@@ -114,7 +117,8 @@ inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
             }
         }
 
-        __global const Material* m = &sc->materials[sh.material];
+        Material mat = sc->materials[sh.material];
+        const Material* m = &mat;
         if (m->type == MATERIAL_INTERFACE) {
             // No scattering: continue the same ray beyond the surface (pbrt-v4 skips it too).
             ray.o = surface_offset_origin(sh.p, sh.ng, ray.d);
@@ -132,6 +136,8 @@ inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
         if (dot(wo_world, sh.ns) <= 0.0f) sh.ns = sh.ng;  // shading normal turned away: use ng
         Frame frame = frame_from_normal_tangent(sh.ns, sh.dpdu);
         float3 wo = frame_to_local(frame, wo_world);
+        if (mat.reflectance_texture >= 0)
+            mat.reflectance.xyz = texture_lookup(sc->texels, &sc->textures[mat.reflectance_texture], sh.uv);
 
         // Next-event estimation: one light, chosen in proportion to power.
         float u_select = rng_next(rng);

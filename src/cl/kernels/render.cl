@@ -17,12 +17,13 @@ __kernel void render_megakernel(__global const RenderParams* params, __global co
                                 __global const Vertex* verts, __global const Material* materials,
                                 __global const int* tri_light, __global const Light* lights,
                                 __global const float* light_cdf, __global const float4* env_texels,
-                                __global const float* env_dist, __global float4* accum,
+                                __global const float* env_dist, __global const TextureInfo* textures,
+                                __global const float4* texels, __global float4* accum,
                                 __global float4* accum_sq, __global uint* counters) {
     uint pixel = get_global_id(0);
     if (pixel >= params->width * params->height) return;
     uint px = pixel % params->width, py = pixel / params->width;
-    SceneView sc = {params, nodes, tris, infos, verts, materials, tri_light,
+    SceneView sc = {params, nodes, tris, infos, verts, materials, tri_light, textures, texels,
                     light_set_make(params, lights, light_cdf, env_texels, env_dist)};
 
     uint rays = 0u, nonfinite = 0u;

@@ -10,10 +10,12 @@
 
 // out[3i] = (wi, pdf), out[3i+1] = (weight, ok ? 1 : 0),
 // out[3i+2] = (eta, is_transmission, is_delta, bsdf_is_delta(m)); one (uc, u) triple per work item.
-__kernel void test_bsdf_sample(__global const Material* m, float4 wo, uint entering, uint seed, __global float4* out,
+__kernel void test_bsdf_sample(__global const Material* material, float4 wo, uint entering, uint seed, __global float4* out,
                                uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
+    const Material mat = *material;  // the BSDF takes private materials (textures resolve into them)
+    const Material* m = &mat;
     Rng rng = rng_make(i, 0u, seed);
     float uc = rng_next(&rng);
     float2 u = rng_next2(&rng);
@@ -27,9 +29,11 @@ __kernel void test_bsdf_sample(__global const Material* m, float4 wo, uint enter
 }
 
 // dirs[2i] = (wo, entering ? 1 : 0), dirs[2i+1] = wi; out[i] = (f, pdf).
-__kernel void test_bsdf_eval(__global const Material* m, __global const float4* dirs, __global float4* out, uint count) {
+__kernel void test_bsdf_eval(__global const Material* material, __global const float4* dirs, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
+    const Material mat = *material;  // the BSDF takes private materials (textures resolve into them)
+    const Material* m = &mat;
     float pdf;
     float4 wo = dirs[2 * i];
     float3 f = bsdf_eval(m, wo.xyz, dirs[2 * i + 1].xyz, wo.w != 0.0f, &pdf);
@@ -37,10 +41,12 @@ __kernel void test_bsdf_eval(__global const Material* m, __global const float4* 
 }
 
 // One wo for many wi (pdf grids): out[i] = (f(wo, wi[i]), pdf).
-__kernel void test_bsdf_eval_wo(__global const Material* m, float4 wo, uint entering, __global const float4* wi,
+__kernel void test_bsdf_eval_wo(__global const Material* material, float4 wo, uint entering, __global const float4* wi,
                                 __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
+    const Material mat = *material;  // the BSDF takes private materials (textures resolve into them)
+    const Material* m = &mat;
     float pdf;
     float3 f = bsdf_eval(m, wo.xyz, wi[i].xyz, entering != 0u, &pdf);
     out[i] = (float4)(f, pdf);
@@ -50,10 +56,12 @@ __kernel void test_bsdf_eval_wo(__global const Material* m, float4 wo, uint ente
 // Energy counts a transmitted weight times eta^2 (undoing the radiance factor 1 / eta^2).
 // out[2i] = (sum reflected weight, sum transmitted weight, sum transmitted weight * eta^2,
 //            sum energy^2), out[2i+1] = (transmitted count, failed count, 0, 0).
-__kernel void test_bsdf_albedo(__global const Material* m, float4 wo, uint entering, uint seed, uint per_item,
+__kernel void test_bsdf_albedo(__global const Material* material, float4 wo, uint entering, uint seed, uint per_item,
                                __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
+    const Material mat = *material;  // the BSDF takes private materials (textures resolve into them)
+    const Material* m = &mat;
     float sum_r = 0.0f, sum_t = 0.0f, sum_te = 0.0f, sum_e2 = 0.0f, n_t = 0.0f, n_fail = 0.0f;
     for (uint j = 0; j < per_item; ++j) {
         Rng rng = rng_make(i, j, seed);

@@ -51,6 +51,8 @@ Renderer::Renderer(ocl::Context& ctx, const Scene& scene) : ctx_(ctx), scene_(sc
     lightCdf_ = ocl::Buffer::fromVector(ctx, arrays_.lightCdf);
     envTexels_ = ocl::Buffer::fromVector(ctx, arrays_.environment.texels);
     envDist_ = ocl::Buffer::fromVector(ctx, arrays_.environment.distribution);
+    textures_ = ocl::Buffer::fromVector(ctx, arrays_.textures);
+    texels_ = ocl::Buffer::fromVector(ctx, arrays_.texels);
 }
 
 dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays) {
@@ -172,7 +174,7 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
     stats.bvhSeconds = arrays_.bvhSeconds;
     kernel.arg(0, paramBuf).arg(1, nodes_).arg(2, tris_).arg(3, infos_).arg(4, verts_).arg(5, materials_)
         .arg(6, triLight_).arg(7, lights_).arg(8, lightCdf_).arg(9, envTexels_).arg(10, envDist_)
-        .arg(11, accum).arg(12, accumSq).arg(13, counters);
+        .arg(11, textures_).arg(12, texels_).arg(13, accum).arg(14, accumSq).arg(15, counters);
 
     auto start = std::chrono::steady_clock::now();
     auto lastCheckpoint = start;

@@ -88,7 +88,7 @@ private:
     ocl::Context& ctx_;
     const Scene& scene_;
     SceneArrays arrays_;
-    ocl::Buffer nodes_, tris_, infos_, verts_, materials_, triLight_, lights_, lightCdf_, envTexels_, envDist_;
+    ocl::Buffer nodes_, tris_, infos_, verts_, materials_, triLight_, lights_, lightCdf_, envTexels_, envDist_, textures_, texels_;
 };
 
 }  // namespace kettle
