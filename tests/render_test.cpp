@@ -343,6 +343,37 @@ TEST(Render, OneBrightTexelMisAgreesWithEachTechnique) {
     EXPECT_GT(meanMis / mis.rgb.size(), 0.05) << "the bright texel should light the scene";
 }
 
+// Past the first bounce the footprint follows the ray cone: width w = width0 + spread * t across
+// the ray, w / cos(theta) along its projection on the surface (uv = (x + 10, y + 10) / 20 here).
+TEST(Render, SecondaryFootprintFollowsRayCone) {
+    ocl::Context& ctx = test::deviceContext();
+    SceneMesh quad;
+    quad.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
+    quad.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    quad.indices = {0, 1, 2, 0, 2, 3};
+    Scene s = baseScene(4, {0, 0, 5}, {0, 0, 0}, {0, 1, 0});
+    s.meshes.push_back(quad);
+    SceneArrays a = flattenScene(s);
+    ocl::Buffer nodes = ocl::Buffer::fromVector(ctx, a.nodes), tris = ocl::Buffer::fromVector(ctx, a.triangles),
+                infos = ocl::Buffer::fromVector(ctx, a.infos), verts = ocl::Buffer::fromVector(ctx, a.vertices),
+                out(ctx, 4 * sizeof(dev::float4));
+    for (float thetaDeg : {0.0f, 60.0f}) {
+        float th = glm::radians(thetaDeg);
+        dev::float4 o{2.0f * std::sin(th), 0.0f, 2.0f * std::cos(th), 0.0f}, d{-std::sin(th), 0.0f, -std::cos(th), 0.0f};
+        float width = 0.01f, spread = 0.001f;
+        ctx.kernel("kernels/probe_primary_hits.cl", "probe_cone_hit").arg(0, nodes).arg(1, tris).arg(2, infos).arg(3, verts)
+            .arg(4, o).arg(5, d).arg(6, width).arg(7, spread).arg(8, out).run(1, 1);
+        std::vector<dev::float4> r = out.readVector<dev::float4>(4);
+        ASSERT_EQ(r[0].w, 1.0f);
+        float w = width + spread * 2.0f;  // the plane is 2 away along the ray
+        glm::vec3 dpdx(r[1].x, r[1].y, r[1].z), dpdy(r[2].x, r[2].y, r[2].z);
+        EXPECT_NEAR(glm::length(dpdx), w / std::cos(th), 1e-5f) << thetaDeg;
+        EXPECT_NEAR(glm::length(dpdy), w, 1e-5f) << thetaDeg;
+        EXPECT_NEAR(std::abs(glm::dot(dpdx, dpdy)), 0.0f, 1e-8f);
+        EXPECT_NEAR(std::hypot(r[3].x, r[3].y), w / std::cos(th) / 20.0f, 1e-6f);  // |duv/dx|
+    }
+}
+
 // The same scene, seed and device give the same image bit for bit; another seed gives another.
 TEST(Render, SeedReproducesImageExactly) {
     Scene s = baseScene(16, {0, -5, 1}, {0, 0, 0});

@@ -6,11 +6,18 @@
 #include "shared/types.h"
 #include "common/math.cl"
 
+// Footprints: camera rays carry differentials (the exact pixel footprint at the first hit).
+// Past the first bounce kettle's rule is a ray cone (Akenine-Moller et al. 2019, without the
+// curvature term): the footprint's width grows by `cone_spread` (the pixel's angle) per unit of
+// distance travelled, whatever the surfaces in between did. A glint hit seen in a mirror or
+// through glass thus gets the footprint a camera ray would have at the same path length.
 typedef struct {
     float3 o, d;
     float3 ox, dx;  // the ray one pixel to the right
     float3 oy, dy;  // the ray one pixel down
     bool has_differentials;
+    float cone_width;   // footprint width at o
+    float cone_spread;  // growth of the width per unit distance (radians)
 } Ray;
 
 inline float2 sample_concentric_disk(float2 u) {
@@ -56,6 +63,8 @@ inline Ray camera_generate_ray(__global const RenderParams* p, float rx, float r
     r.oy = p->camera_origin.xyz + camera_to_world_dir(p, oy);
     r.dy = camera_to_world_dir(p, dy);
     r.has_differentials = true;
+    r.cone_width = 0.0f;  // pinhole; a lens's own blur is not a footprint the glints should filter
+    r.cone_spread = 2.0f * p->screen_y / (float)p->height;  // one pixel at z = 1
     return r;
 }
 

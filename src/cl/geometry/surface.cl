@@ -1,5 +1,6 @@
-// What shading needs at a ray/triangle hit: position, normals, uv, dp/du, dp/dv, and the ray
-// differentials' footprint (dp/dx, dp/dy, duv/dx, duv/dy) when the ray carries them.
+// What shading needs at a ray/triangle hit: position, normals, uv, dp/du, dp/dv, and the pixel
+// footprint (dp/dx, dp/dy, duv/dx, duv/dy): from the ray differentials at a camera ray's hit,
+// from the ray cone past the first bounce (see Ray in camera/camera.cl).
 #ifndef KETTLE_GEOMETRY_SURFACE_CL
 #define KETTLE_GEOMETRY_SURFACE_CL
 
@@ -64,6 +65,18 @@ inline SurfaceHit surface_from_hit(__global const Triangle* tris, __global const
     // in (u, v) by least squares on dp/du, dp/dv.
     s.dpdx = s.dpdy = (float3)(0.0f);
     s.duvdx = s.duvdy = (float2)(0.0f);
+    if (!ray->has_differentials && ray->cone_spread > 0.0f) {
+        // Ray-cone rule (see Ray): width w across the ray, w / |cos| along its projection.
+        float w = ray->cone_width + ray->cone_spread * h.t;
+        float cos_i = fabs(dot(ray->d, s.ng));
+        float3 along = ray->d - s.ng * dot(ray->d, s.ng);
+        float len = length(along);
+        Frame f = frame_from_normal(s.ng);
+        along = len > 1e-6f ? along / len : f.t;
+        float3 across = cross(s.ng, along);
+        s.dpdx = along * (w / fmax(cos_i, 1e-3f));
+        s.dpdy = across * w;
+    }
     if (ray->has_differentials) {
         float d = dot(s.ng, s.p);
         float tx = (d - dot(s.ng, ray->ox)) / dot(s.ng, ray->dx);
@@ -71,15 +84,16 @@ inline SurfaceHit surface_from_hit(__global const Triangle* tris, __global const
         if (isfinite(tx) && isfinite(ty)) {
             s.dpdx = ray->ox + tx * ray->dx - s.p;
             s.dpdy = ray->oy + ty * ray->dy - s.p;
-            float a00 = dot(s.dpdu, s.dpdu), a01 = dot(s.dpdu, s.dpdv), a11 = dot(s.dpdv, s.dpdv);
-            float inv_det = 1.0f / (a00 * a11 - a01 * a01);
-            if (isfinite(inv_det)) {
-                float bx0 = dot(s.dpdu, s.dpdx), bx1 = dot(s.dpdv, s.dpdx);
-                float by0 = dot(s.dpdu, s.dpdy), by1 = dot(s.dpdv, s.dpdy);
-                s.duvdx = (float2)(a11 * bx0 - a01 * bx1, a00 * bx1 - a01 * bx0) * inv_det;
-                s.duvdy = (float2)(a11 * by0 - a01 * by1, a00 * by1 - a01 * by0) * inv_det;
-            }
         }
+    }
+    // The footprint in (u, v): least squares of dp/dx, dp/dy on dp/du, dp/dv.
+    float a00 = dot(s.dpdu, s.dpdu), a01 = dot(s.dpdu, s.dpdv), a11 = dot(s.dpdv, s.dpdv);
+    float inv_det = 1.0f / (a00 * a11 - a01 * a01);
+    if (isfinite(inv_det)) {
+        float bx0 = dot(s.dpdu, s.dpdx), bx1 = dot(s.dpdv, s.dpdx);
+        float by0 = dot(s.dpdu, s.dpdy), by1 = dot(s.dpdv, s.dpdy);
+        s.duvdx = (float2)(a11 * bx0 - a01 * bx1, a00 * bx1 - a01 * bx0) * inv_det;
+        s.duvdy = (float2)(a11 * by0 - a01 * by1, a00 * by1 - a01 * by0) * inv_det;
     }
     return s;
 }

@@ -123,6 +123,7 @@ inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
             // No scattering: continue the same ray beyond the surface (pbrt-v4 skips it too).
             ray.o = surface_offset_origin(sh.p, sh.ng, ray.d);
             ray.has_differentials = false;
+            ray.cone_width += ray.cone_spread * h.t;
             continue;
         }
         if (depth == prm->max_depth) break;
@@ -188,7 +189,8 @@ inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
 
         ray.o = surface_offset_origin(sh.p, sh.ng, wi_world);
         ray.d = wi_world;
-        ray.has_differentials = false;  // secondary footprints: decided with the glint issue
+        ray.has_differentials = false;  // from here the footprint follows the ray cone
+        ray.cone_width += ray.cone_spread * h.t;
     }
     return L;
 }

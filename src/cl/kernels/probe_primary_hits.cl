@@ -26,3 +26,28 @@ __kernel void probe_primary_hits(__global const RenderParams* params, __global c
     o[2] = (float4)(s.dpdy, 0.0f);
     o[3] = (float4)(s.duvdx, s.duvdy);
 }
+
+// One ray without differentials, with a ray cone (width at o, spread): the footprint its hit gets
+// past the first bounce. out = (p, hit), (dp/dx, 0), (dp/dy, 0), (duv/dx, duv/dy).
+__kernel void probe_cone_hit(__global const BvhNode* nodes, __global const Triangle* tris,
+                             __global const TriangleInfo* infos, __global const Vertex* verts,
+                             float4 origin, float4 direction, float width, float spread, __global float4* out) {
+    if (get_global_id(0) != 0) return;
+    Ray ray;
+    ray.o = origin.xyz;
+    ray.d = normalize(direction.xyz);
+    ray.ox = ray.dx = ray.oy = ray.dy = (float3)(0.0f);
+    ray.has_differentials = false;
+    ray.cone_width = width;
+    ray.cone_spread = spread;
+    Hit h = bvh_traverse(nodes, tris, ray.o, ray.d, 0.0f, INFINITY, false);
+    if (h.prim == ~0u) {
+        out[0] = out[1] = out[2] = out[3] = (float4)(0.0f);
+        return;
+    }
+    SurfaceHit s = surface_from_hit(tris, infos, verts, h, &ray);
+    out[0] = (float4)(s.p, 1.0f);
+    out[1] = (float4)(s.dpdx, 0.0f);
+    out[2] = (float4)(s.dpdy, 0.0f);
+    out[3] = (float4)(s.duvdx, s.duvdy);
+}
