@@ -91,6 +91,9 @@ if(KETTLE_BUILD_TESTS)
       KETTLE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
     gtest_discover_tests(kettle_scene_tests DISCOVERY_TIMEOUT 60)
   endif()
+  # A bounded fuzz run of the scene parser and the PLY reader (libFuzzer, clang, own build folder).
+  add_test(NAME Fuzz.SceneParserAndPlyReader30s COMMAND ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzzers.sh 30)
+  set_tests_properties(Fuzz.SceneParserAndPlyReader30s PROPERTIES TIMEOUT 900)
   gtest_discover_tests(kettle_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/kernel-cache")
 endif()

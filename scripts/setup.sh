@@ -6,7 +6,8 @@ cd "$(dirname "$0")/.."
 
 packages=(cmake g++ make pkg-config
           pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo
-          libopenimageio-dev libglm-dev libembree-dev libcli11-dev libgtest-dev)
+          libopenimageio-dev libglm-dev libembree-dev libcli11-dev libgtest-dev
+          clang libclang-rt-dev)  # clang: the fuzz test (tests/fuzz)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

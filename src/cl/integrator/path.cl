@@ -137,8 +137,8 @@ inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
         if (dot(wo_world, sh.ns) <= 0.0f) sh.ns = sh.ng;  // shading normal turned away: use ng
         Frame frame = frame_from_normal_tangent(sh.ns, sh.dpdu);
         float3 wo = frame_to_local(frame, wo_world);
-        if (mat.reflectance_texture >= 0)
-            mat.reflectance.xyz = texture_lookup(sc->texels, &sc->textures[mat.reflectance_texture], sh.uv);
+        if (mat.reflectance_texture >= 0)  // clamped to [0, 1] like pbrt-v4's diffuse reflectance
+            mat.reflectance.xyz = clamp(texture_lookup(sc->texels, &sc->textures[mat.reflectance_texture], sh.uv), 0.0f, 1.0f);
 
         // Next-event estimation: one light, chosen in proportion to power.
         float u_select = rng_next(rng);

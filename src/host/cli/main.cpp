@@ -84,7 +84,7 @@ int runRender(const RenderArgs& args) {
     kettle::ToneMap tone;
     tone.curve = kettle::parseToneCurve(args.toneCurve);
     tone.exposure = args.exposure;
-    for (const std::string& w : scene.warnings) std::fprintf(stderr, "%s: warning\n", w.c_str());
+    for (const std::string& w : scene.warnings) std::fprintf(stderr, "kettle: warning: %s\n", w.c_str());
 
     kettle::ocl::Context ctx(dev);
     kettle::Renderer renderer(ctx, scene);
