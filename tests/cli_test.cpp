@@ -110,6 +110,21 @@ TEST(Cli, ResumedRenderEqualsUninterrupted) {
     for (const std::string& f : {full, part, checkpoint}) fs::remove(f);
 }
 
+// Films too large for 32-bit pixel indices, or for the device's memory, are refused with the
+// sizes, before anything is allocated.
+TEST(Cli, OversizedFilmsAreRefusedWithTheirSizes) {
+    fs::path huge = writeTemp("kettle_cli_huge.pbrt",
+                              "Film \"rgb\" \"integer xresolution\" 65536 \"integer yresolution\" 65536\nWorldBegin\n");
+    CliRun r = runKettle("render " + huge.string() + " -q -o /tmp/kettle_cli_huge.exr");
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.output.find("4294967296 pixels"), std::string::npos) << r.output;
+    fs::path big = writeTemp("kettle_cli_big.pbrt",
+                             "Film \"rgb\" \"integer xresolution\" 46000 \"integer yresolution\" 46000\nWorldBegin\n");
+    CliRun m = runKettle("render " + big.string() + " -q -o /tmp/kettle_cli_big.exr");
+    EXPECT_EQ(m.exitCode, 1);
+    EXPECT_NE(m.output.find("of device memory (geometry"), std::string::npos) << m.output;
+}
+
 TEST(Cli, DevicesListsPocl) {
     CliRun r = runKettle("devices");
     EXPECT_EQ(r.exitCode, 0);

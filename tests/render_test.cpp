@@ -384,6 +384,16 @@ TEST(Render, SeedReproducesImageExactly) {
     Image a = render(s, 4, 7), b = render(s, 4, 7), c = render(s, 4, 8);
     EXPECT_EQ(a.rgb, b.rgb);
     EXPECT_NE(a.rgb, c.rgb);
+    // Cutting each pass into many small launches (as big films are, to bound a launch's time)
+    // changes nothing either.
+    Renderer r(test::deviceContext(), s);
+    RenderOptions o;
+    o.spp = 4;
+    o.seed = 7;
+    o.samplesPerLaunch = 2;
+    o.maxPixelSamplesPerLaunch = 100;  // 50-pixel slices
+    RenderStats stats;
+    EXPECT_EQ(r.render(o, stats).rgb, a.rgb);
 }
 
 }  // namespace kettle

@@ -20,8 +20,8 @@ __kernel void render_megakernel(__global const RenderParams* params, __global co
                                 __global const float* env_dist, __global const TextureInfo* textures,
                                 __global const float4* texels, __global float4* accum,
                                 __global float4* accum_sq, __global uint* counters) {
-    uint pixel = get_global_id(0);
-    if (pixel >= params->width * params->height) return;
+    uint pixel = params->pixel_begin + (uint)get_global_id(0);
+    if (pixel >= params->pixel_end) return;  // the work-group round-up past this slice
     uint px = pixel % params->width, py = pixel / params->width;
     SceneView sc = {params, nodes, tris, infos, verts, materials, tri_light, textures, texels,
                     light_set_make(params, lights, light_cdf, env_texels, env_dist)};

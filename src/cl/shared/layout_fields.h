@@ -21,6 +21,7 @@
     OFFSET(RenderParams, filter_type) OFFSET(RenderParams, filter_sigma)                         \
     OFFSET(RenderParams, env_light_from_world) OFFSET(RenderParams, env_width)                   \
     OFFSET(RenderParams, env_mapping) OFFSET(RenderParams, mis_mode)                             \
+    OFFSET(RenderParams, pixel_begin)                                                            \
     OFFSET(RenderParams, filter_cdf_x) OFFSET(RenderParams, filter_cdf_y)                        \
     OFFSET(RenderParams, filter_integral_x) OFFSET(RenderParams, filter_integral_y)              \
     SIZE(RayRecord) OFFSET(RayRecord, direction)                                                 \

@@ -133,7 +133,9 @@ typedef struct {
     float filter_cdf_y[FILTER_TABLE_SIZE + 1];
     float filter_integral_x;
     float filter_integral_y;
-    uint pad0, pad1, pad2, pad3;
+    uint pixel_begin;       // this launch covers pixels [pixel_begin, pixel_end)
+    uint pixel_end;
+    uint pad0, pad1;
 } RenderParams;
 
 #define MIS_BOTH 0u        // next-event estimation and BSDF sampling, power heuristic

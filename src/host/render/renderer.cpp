@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -40,7 +41,44 @@ void tabulateGaussian(float radius, float sigma, float* cdf, float& integral) {
 
 }  // namespace
 
+namespace {
+
+template <typename T>
+size_t bytesOf(const std::vector<T>& v) {
+    return v.size() * sizeof(T);
+}
+
+std::string mib(size_t bytes) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / (1024.0 * 1024.0));
+    return buf;
+}
+
+// Refuses, with the sizes, what would not fit: a film beyond 32-bit pixel indices, or scene and
+// film buffers beyond the device's global memory (per-buffer limits are checked by Buffer).
+void checkDeviceLimits(const ocl::DeviceInfo& dev, const Scene& scene, const SceneArrays& a) {
+    uint64_t pixels = (uint64_t)scene.film.xResolution * (uint64_t)scene.film.yResolution;
+    if (pixels > kMaxPixels)
+        throw std::runtime_error("the film has " + std::to_string(pixels) + " pixels (" +
+                                 std::to_string(scene.film.xResolution) + "x" + std::to_string(scene.film.yResolution) +
+                                 "); kettle renders at most 2^31");
+    size_t geometry = bytesOf(a.nodes) + bytesOf(a.triangles) + bytesOf(a.infos) + bytesOf(a.vertices) +
+                      bytesOf(a.triangleLight);
+    size_t lights = bytesOf(a.lights) + bytesOf(a.lightCdf) + bytesOf(a.environment.texels) +
+                    bytesOf(a.environment.distribution);
+    size_t textures = bytesOf(a.textures) + bytesOf(a.texels);
+    size_t film = (size_t)pixels * 2 * sizeof(dev::float4);
+    size_t total = geometry + lights + textures + film + bytesOf(a.materials);
+    if (total > dev.globalMemory)
+        throw std::runtime_error("the scene needs " + mib(total) + " of device memory (geometry and BVH " + mib(geometry) +
+                                 ", lights and environment " + mib(lights) + ", textures " + mib(textures) +
+                                 ", film " + mib(film) + "); " + dev.deviceName + " has " + mib(dev.globalMemory));
+}
+
+}  // namespace
+
 Renderer::Renderer(ocl::Context& ctx, const Scene& scene) : ctx_(ctx), scene_(scene), arrays_(flattenScene(scene)) {
+    checkDeviceLimits(ctx.device(), scene, arrays_);
     nodes_ = ocl::Buffer::fromVector(ctx, arrays_.nodes);
     tris_ = ocl::Buffer::fromVector(ctx, arrays_.triangles);
     infos_ = ocl::Buffer::fromVector(ctx, arrays_.infos);
@@ -179,8 +217,12 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
     auto start = std::chrono::steady_clock::now();
     auto lastCheckpoint = start;
     int done = film.spp;
+    if (options.spp > kMaxSamplesPerPixel)
+        throw std::runtime_error(std::to_string(options.spp) + " samples per pixel asked for; kettle takes at most 2^24");
     const int perLaunch = options.samplesPerLaunch > 0 ? options.samplesPerLaunch
                                                        : (int)std::max<size_t>(1, (size_t(1) << 18) / pixels);
+    // Each launch covers at most kMaxPixelSamplesPerLaunch pixel-samples: big films go in slices.
+    const size_t slice = std::max<size_t>(1, options.maxPixelSamplesPerLaunch / (size_t)perLaunch);
     while (done < options.spp) {
         if (options.stopRequested && options.stopRequested->load()) {
             stats.interrupted = true;
@@ -188,14 +230,18 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
         }
         params.sample_begin = (uint32_t)done;
         params.sample_count = (uint32_t)std::min(perLaunch, options.spp - done);
-        paramBuf.write(&params, sizeof(params));
-        uint32_t zero[4] = {0, 0, 0, 0};
-        counters.write(zero, sizeof(zero));
-        kernel.run(pixels);
-        uint32_t c[4];
-        counters.read(c, sizeof(c));
-        stats.nonfinite += c[0];
-        stats.rays += c[1];
+        for (size_t begin = 0; begin < pixels; begin += slice) {
+            params.pixel_begin = (uint32_t)begin;
+            params.pixel_end = (uint32_t)std::min(pixels, begin + slice);
+            paramBuf.write(&params, sizeof(params));
+            uint32_t zero[4] = {0, 0, 0, 0};
+            counters.write(zero, sizeof(zero));
+            kernel.run(std::min(slice, pixels - begin));
+            uint32_t c[4];
+            counters.read(c, sizeof(c));
+            stats.nonfinite += c[0];
+            stats.rays += c[1];
+        }
         stats.samples += (uint64_t)pixels * params.sample_count;
         done += (int)params.sample_count;
         if (options.onProgress) options.onProgress(done, options.spp);

@@ -27,6 +27,11 @@ struct Image {
     }
 };
 
+// Limits the renderer enforces (checked before anything is allocated on the device).
+constexpr uint64_t kMaxPixels = 1ull << 31;       // pixel indices are 32-bit on the device
+constexpr int kMaxSamplesPerPixel = 1 << 24;      // the film counts samples in float: exact to 2^24
+constexpr size_t kMaxPixelSamplesPerLaunch = 1u << 20;  // bounds one launch (GPU watchdogs)
+
 // The film's running sums, exactly as the kernel keeps them: per pixel (sum w L.rgb, sum w) and
 // (M2 of w L.rgb, sample count). Enough to resume a render where it stopped, bit for bit.
 struct FilmState {
@@ -50,6 +55,8 @@ struct RenderOptions {
     std::function<void(int, int)> onProgress;
     // Set to true (e.g. from a signal handler) to stop after the pass in flight.
     const std::atomic<bool>* stopRequested = nullptr;
+    // Upper bound of pixels x samples in one kernel launch (tests force small slices).
+    size_t maxPixelSamplesPerLaunch = kMaxPixelSamplesPerLaunch;
     // Called with the film so far every checkpointSeconds (> 0) of rendering.
     double checkpointSeconds = 0.0;
     std::function<void(const FilmState&)> onCheckpoint;
@@ -71,6 +78,8 @@ dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays
 
 class Renderer {
 public:
+    // Throws std::runtime_error with the sizes involved when the scene or film would not fit the
+    // device's memory, or the film exceeds kMaxPixels.
     Renderer(ocl::Context& ctx, const Scene& scene);
     // Renders options.spp samples per pixel in total. With `resume` (a FilmState of this scene's
     // size and options.seed), continues from resume->spp: the result equals an uninterrupted
