@@ -11,7 +11,7 @@ endif()
 option(KETTLE_BUILD_TESTS "Build the test suite" ON)
 option(KETTLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(KETTLE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -94,6 +94,10 @@ if(KETTLE_BUILD_TESTS)
   # A bounded fuzz run of the scene parser and the PLY reader (libFuzzer, clang, own build folder).
   add_test(NAME Fuzz.SceneParserAndPlyReader30s COMMAND ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzzers.sh 30)
   set_tests_properties(Fuzz.SceneParserAndPlyReader30s PROPERTIES TIMEOUT 900)
-  gtest_discover_tests(kettle_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/kernel-cache")
+  set(KETTLE_TEST_ENV "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/kernel-cache")
+  if(KETTLE_SANITIZE)
+    list(APPEND KETTLE_TEST_ENV "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/sanitizers/lsan.supp"
+                                "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
+  endif()
+  gtest_discover_tests(kettle_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${KETTLE_TEST_ENV}")
 endif()

@@ -132,7 +132,8 @@ TEST(Cli, DevicesListsPocl) {
 }
 
 // SIGINT during a long render: exit code 130 and the image of the passes completed so far, with
-// its spp in the metadata.
+// its spp in the metadata. The signal goes once the first periodic checkpoint shows the render is
+// under way (a fixed delay raced the start-up under the sanitizers).
 TEST(Cli, InterruptedRenderKeepsAccumulatedImage) {
     fs::path out = fs::temp_directory_path() / "kettle_cli_interrupted.exr";
     fs::remove(out);
@@ -144,10 +145,13 @@ TEST(Cli, InterruptedRenderKeepsAccumulatedImage) {
         dup2(devnull, 2);
         // Big enough to take minutes: 1 spp per pass at this resolution.
         execl(KETTLE_BINARY, KETTLE_BINARY, "render", (std::string(KETTLE_SCENES_DIR) + "/spheres.pbrt").c_str(),
-              "--spp", "100000", "-q", "-o", out.c_str(), (char*)nullptr);
+              "--spp", "100000", "-q", "--checkpoint", "0.5", "-o", out.c_str(), (char*)nullptr);
         _exit(127);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    fs::path checkpoint = fs::temp_directory_path() / "kettle_cli_interrupted.checkpoint.exr";
+    fs::remove(checkpoint);
+    for (int i = 0; i < 1200 && !fs::exists(checkpoint); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ASSERT_TRUE(fs::exists(checkpoint)) << "no checkpoint within 60 s";
     kill(pid, SIGINT);
     int status = 0;
     waitpid(pid, &status, 0);
@@ -156,7 +160,6 @@ TEST(Cli, InterruptedRenderKeepsAccumulatedImage) {
     Image img = readImageRgb(out.string());
     EXPECT_GT(img.spp, 0);
     EXPECT_LT(img.spp, 100000);
-    fs::path checkpoint = fs::temp_directory_path() / "kettle_cli_interrupted.checkpoint.exr";
     EXPECT_TRUE(fs::exists(checkpoint)) << "an interrupted render leaves a checkpoint to resume from";
     fs::remove(out);
     fs::remove(checkpoint);

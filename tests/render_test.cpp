@@ -92,6 +92,15 @@ ZStats zScores(const Image& img, glm::vec3 expected, double exactTol = 1e-5) {
     return z;
 }
 
+// Every pixel equals `value` within noise: per-pixel z < 5, image-mean z < 4, and pixels without
+// variance exact to `exactTol` (the furnace tests' criterion; see the first of them).
+void expectEveryPixel(const Image& img, float value, double exactTol) {
+    ZStats z = zScores(img, glm::vec3(value));
+    EXPECT_LT(z.worstZ, 5.0);
+    EXPECT_LT(z.imageZ, 4.0);
+    EXPECT_LT(z.worstExact, exactTol);
+}
+
 }  // namespace
 
 // A diffuse sphere of albedo 1 under a constant environment of radiance 1: every pixel is 1
@@ -105,11 +114,7 @@ TEST(Render, FurnaceDiffuseSphereIsOneEverywhere) {
     addSphere(s, 1.0f, addMaterial(s, white));
     addLight(s, SceneLight::Type::Infinite, glm::vec3(1.0f));
     s.integrator.maxDepth = 50;
-    Image img = render(s, 64);
-    ZStats z = zScores(img, glm::vec3(1.0f));
-    EXPECT_LT(z.worstZ, 5.0);
-    EXPECT_LT(z.imageZ, 4.0);
-    EXPECT_LT(z.worstExact, 1e-5);
+    expectEveryPixel(render(s, 64), 1.0f, 1e-5);
 }
 
 // pbrt's check: inside a unit sphere of reflectance 0.5 with a point light of intensity pi at the
@@ -209,11 +214,7 @@ TEST(Render, GlassAndInterfaceSpheresConserveRadiance) {
     addSphere(s, 1.0f, addMaterial(s, glass));
     addLight(s, SceneLight::Type::Infinite, glm::vec3(1.0f));
     s.integrator.maxDepth = 100;
-    Image smooth = render(s, 32);
-    ZStats z = zScores(smooth, glm::vec3(1.0f));
-    EXPECT_LT(z.worstZ, 5.0);
-    EXPECT_LT(z.imageZ, 4.0);
-    EXPECT_LT(z.worstExact, 1e-4);
+    expectEveryPixel(render(s, 32), 1.0f, 1e-4);
 
     s.materials.back().alphaX = s.materials.back().alphaY = 0.3f;
     Image rough = render(s, 32);
@@ -297,11 +298,7 @@ TEST(Render, AreaLightEnclosureIsOneWithEveryTechnique) {
     s.integrator.maxDepth = 50;
     for (uint32_t mode : {MIS_BOTH, MIS_LIGHT_ONLY, MIS_BSDF_ONLY}) {
         SCOPED_TRACE("mis mode " + std::to_string(mode));
-        Image img = render(s, 32, 3, mode);
-        ZStats z = zScores(img, glm::vec3(1.0f));
-        EXPECT_LT(z.worstZ, 5.0);
-        EXPECT_LT(z.imageZ, 4.0);
-        EXPECT_LT(z.worstExact, 1e-4);
+        expectEveryPixel(render(s, 32, 3, mode), 1.0f, 1e-4);
     }
 }
 

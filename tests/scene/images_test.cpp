@@ -6,6 +6,7 @@
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include "scene_error_matchers.h"
 
 #include <cmath>
 #include <filesystem>
@@ -56,16 +57,7 @@ Scene parseIn(const fs::path& dir, const std::string& text) { return parseSceneS
 // contains `part`.
 ::testing::AssertionResult failsAt(const fs::path& dir, const std::string& text, const std::string& where,
                                    const std::string& part) {
-    try {
-        parseIn(dir, text);
-    } catch (const SceneError& e) {
-        if (e.loc().str() != where)
-            return ::testing::AssertionFailure() << "at " << e.loc().str() << ", wanted " << where << ": " << e.what();
-        if (e.message().find(part) == std::string::npos)
-            return ::testing::AssertionFailure() << "message \"" << e.message() << "\" lacks \"" << part << "\"";
-        return ::testing::AssertionSuccess();
-    }
-    return ::testing::AssertionFailure() << "no SceneError";
+    return test::throwsSceneErrorAt([&] { parseIn(dir, text); }, where, part);
 }
 
 const std::string W = "WorldBegin\n";  // line 1 of every scene below

@@ -3,6 +3,7 @@
 #include "scene/spectrum.h"
 
 #include <gtest/gtest.h>
+#include "scene_error_matchers.h"
 
 #include <algorithm>
 #include <string>
@@ -19,16 +20,7 @@ ParamList parse(const std::string& text, const std::string& context = "Shape \"t
 // Succeeds if `f` throws a SceneError at `where` whose message contains `part`.
 template <typename F>
 ::testing::AssertionResult throwsAt(F f, const std::string& where, const std::string& part) {
-    try {
-        f();
-    } catch (const SceneError& e) {
-        if (e.loc().str() != where)
-            return ::testing::AssertionFailure() << "at " << e.loc().str() << ", wanted " << where << ": " << e.what();
-        if (e.message().find(part) == std::string::npos)
-            return ::testing::AssertionFailure() << "message \"" << e.message() << "\" lacks \"" << part << "\"";
-        return ::testing::AssertionSuccess();
-    }
-    return ::testing::AssertionFailure() << "no SceneError";
+    return test::throwsSceneErrorAt(f, where, part);
 }
 
 TEST(Params, StopsAtFirstNonString) {

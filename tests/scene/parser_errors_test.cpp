@@ -3,6 +3,7 @@
 #include "scene/scene.h"
 
 #include <gtest/gtest.h>
+#include "scene_error_matchers.h"
 
 #include <filesystem>
 #include <cstring>
@@ -16,18 +17,7 @@ namespace {
 // Succeeds if parsing `text` (as "e.pbrt") throws a SceneError at `where` whose message contains
 // `part`.
 ::testing::AssertionResult failsAt(const std::string& text, const std::string& where, const std::string& part) {
-    try {
-        parseSceneString(text, "e.pbrt");
-    } catch (const SceneError& e) {
-        if (e.loc().str() != where)
-            return ::testing::AssertionFailure() << "at " << e.loc().str() << ", wanted " << where << ": " << e.what();
-        if (e.message().find(part) == std::string::npos)
-            return ::testing::AssertionFailure() << "message \"" << e.message() << "\" lacks \"" << part << "\"";
-        if (std::string(e.what()) != e.loc().str() + ": " + e.message())
-            return ::testing::AssertionFailure() << "what() is \"" << e.what() << "\"";
-        return ::testing::AssertionSuccess();
-    }
-    return ::testing::AssertionFailure() << "no SceneError";
+    return test::throwsSceneErrorAt([&] { parseSceneString(text, "e.pbrt"); }, where, part);
 }
 
 const std::string W = "WorldBegin\n";  // line 1 of world-block tests

@@ -6,7 +6,19 @@
 #include "shared/types.h"
 #include "integrator/path.cl"
 
-// out[pixel * 4 + 0] = (p, hit ? 1 : 0), [1] = (dpdx, 0), [2] = (dpdy, 0), [3] = (duvdx, duvdy)
+// The record both probes write: (p, hit ? 1 : 0), (dpdx, 0), (dpdy, 0), (duvdx, duvdy).
+inline void probe_write(__global float4* o, const Hit* h, const SurfaceHit* s) {
+    if (h->prim == ~0u) {
+        o[0] = o[1] = o[2] = o[3] = (float4)(0.0f);
+        return;
+    }
+    o[0] = (float4)(s->p, 1.0f);
+    o[1] = (float4)(s->dpdx, 0.0f);
+    o[2] = (float4)(s->dpdy, 0.0f);
+    o[3] = (float4)(s->duvdx, s->duvdy);
+}
+
+// out[pixel * 4 ...]: the record of the pixel's centre camera ray.
 __kernel void probe_primary_hits(__global const RenderParams* params, __global const BvhNode* nodes,
                                  __global const Triangle* tris, __global const TriangleInfo* infos,
                                  __global const Vertex* verts, __global float4* out) {
@@ -15,16 +27,9 @@ __kernel void probe_primary_hits(__global const RenderParams* params, __global c
     uint px = pixel % params->width, py = pixel / params->width;
     Ray ray = camera_generate_ray(params, (float)px + 0.5f, (float)py + 0.5f, (float2)(0.5f, 0.5f));
     Hit h = bvh_traverse(nodes, tris, ray.o, ray.d, 0.0f, INFINITY, false);
-    __global float4* o = out + 4 * pixel;
-    if (h.prim == ~0u) {
-        o[0] = o[1] = o[2] = o[3] = (float4)(0.0f);
-        return;
-    }
-    SurfaceHit s = surface_from_hit(tris, infos, verts, h, &ray);
-    o[0] = (float4)(s.p, 1.0f);
-    o[1] = (float4)(s.dpdx, 0.0f);
-    o[2] = (float4)(s.dpdy, 0.0f);
-    o[3] = (float4)(s.duvdx, s.duvdy);
+    SurfaceHit s;
+    if (h.prim != ~0u) s = surface_from_hit(tris, infos, verts, h, &ray);
+    probe_write(out + 4 * pixel, &h, &s);
 }
 
 // One ray without differentials, with a ray cone (width at o, spread): the footprint its hit gets
@@ -41,13 +46,7 @@ __kernel void probe_cone_hit(__global const BvhNode* nodes, __global const Trian
     ray.cone_width = width;
     ray.cone_spread = spread;
     Hit h = bvh_traverse(nodes, tris, ray.o, ray.d, 0.0f, INFINITY, false);
-    if (h.prim == ~0u) {
-        out[0] = out[1] = out[2] = out[3] = (float4)(0.0f);
-        return;
-    }
-    SurfaceHit s = surface_from_hit(tris, infos, verts, h, &ray);
-    out[0] = (float4)(s.p, 1.0f);
-    out[1] = (float4)(s.dpdx, 0.0f);
-    out[2] = (float4)(s.dpdy, 0.0f);
-    out[3] = (float4)(s.duvdx, s.duvdy);
+    SurfaceHit s;
+    if (h.prim != ~0u) s = surface_from_hit(tris, infos, verts, h, &ray);
+    probe_write(out, &h, &s);
 }
