@@ -235,6 +235,25 @@ TEST(Light, TriangleSamplingPassesChi2) {
     EXPECT_NEAR(mean, omega, 4.0 * se) << "solid angle " << omega;
 }
 
+// Zero-area emitters (degenerate triangles) are no lights at all: no entry, no division by a zero
+// area, and the rest of the mesh still emits.
+TEST(Light, ZeroAreaTrianglesAreNotLights) {
+    Scene s;
+    s.materials.push_back(SceneMaterial{});
+    SceneMesh m;
+    m.positions = {{0, 0, 1}, {1, 0, 1}, {2, 0, 1}, {0, 1, 1}};  // 0-1-2 collinear
+    m.indices = {0, 1, 2, 0, 1, 3};
+    m.emission = glm::vec3(1.0f);
+    s.meshes.push_back(m);
+    SceneArrays a = flattenScene(s);
+    ASSERT_EQ(a.lights.size(), 1u);
+    EXPECT_FLOAT_EQ(a.lights[0].area, 0.5f);
+    EXPECT_FLOAT_EQ(a.lights[0].select_pdf, 1.0f);
+    int emitting = 0;
+    for (int32_t l : a.triangleLight) emitting += l >= 0;
+    EXPECT_EQ(emitting, 1);
+}
+
 // select_pdf proportional to power (pbrt-v4's power light sampler), and the device's selection
 // follows it (chi-square).
 TEST(Light, SelectionFollowsPower) {
