@@ -78,32 +78,29 @@ TEST(Spectrum, BlackbodyColourFollowsTemperature) {
     glm::vec3 hot = blackbodyRGB(20000.0);
     EXPECT_EQ(hot.b, 1.0f);
     EXPECT_LT(hot.r, hot.g);
-    // Near 6500 K the three bands are within 30% of each other, blue (the peak side) highest.
+    // 6500 K lies next to D65, sRGB's white: nearly white.
     glm::vec3 d65 = blackbodyRGB(6500.0);
-    EXPECT_GT(std::min({d65.r, d65.g, d65.b}), 0.7f);
-    EXPECT_EQ(d65.b, 1.0f);
-    // Very cold: only the red band survives.
+    EXPECT_GT(std::min({d65.r, d65.g, d65.b}), 0.93f);
+    // Very cold: 800 K's deep red (the colour is held there below 800 K).
     glm::vec3 cold = blackbodyRGB(1.0);
+    EXPECT_EQ(cold, blackbodyRGB(800.0));
     EXPECT_EQ(cold.r, 1.0f);
-    EXPECT_EQ(cold.b, 0.0f);
+    EXPECT_LT(cold.g, 0.2f);
+    EXPECT_LT(cold.b, 0.05f);
 }
 
-TEST(Spectrum, BlackbodyMatchesPlanckRatio) {
-    // At 5000 K the band means of Planck's law, computed independently with a fine midpoint rule.
-    auto planck = [](double nm, double t) {
-        double l = nm * 1e-9;
-        return 1.0 / (std::pow(l, 5) * (std::exp(1.438776877e-2 / (l * t)) - 1.0));
-    };
-    double band[3] = {0, 0, 0};
-    for (int c = 0; c < 3; ++c) {
-        double lo = c == 0 ? 600 : c == 1 ? 500 : 400;
-        for (int i = 0; i < 10000; ++i) band[c] += planck(lo + (i + 0.5) * 0.01, 5000.0);
+// The colour's CIE 1931 chromaticity is on the Planckian locus (published values; the CMF fit
+// is good to about 0.002 in x and y).
+TEST(Spectrum, BlackbodyChromaticityIsOnThePlanckianLocus) {
+    struct Point { double kelvin, x, y; };
+    for (Point p : {Point{3000, 0.4369, 0.4041}, Point{5000, 0.3451, 0.3516}, Point{6500, 0.3135, 0.3237}}) {
+        glm::dvec3 c(blackbodyRGB(p.kelvin));
+        double X = 0.4124564 * c.r + 0.3575761 * c.g + 0.1804375 * c.b;
+        double Y = 0.2126729 * c.r + 0.7151522 * c.g + 0.0721750 * c.b;
+        double Z = 0.0193339 * c.r + 0.1191920 * c.g + 0.9503041 * c.b;
+        EXPECT_NEAR(X / (X + Y + Z), p.x, 0.003) << p.kelvin << " K";
+        EXPECT_NEAR(Y / (X + Y + Z), p.y, 0.003) << p.kelvin << " K";
     }
-    double mx = std::max({band[0], band[1], band[2]});
-    glm::vec3 c = blackbodyRGB(5000.0);
-    EXPECT_NEAR(c.r, band[0] / mx, 1e-5);
-    EXPECT_NEAR(c.g, band[1] / mx, 1e-5);
-    EXPECT_NEAR(c.b, band[2] / mx, 1e-5);
 }
 
 TEST(Spectrum, Luminance) {

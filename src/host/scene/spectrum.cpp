@@ -72,29 +72,53 @@ glm::vec3 sampledSpectrumToRGB(const std::vector<double>& lambda, const std::vec
     return rgb;
 }
 
+namespace {
+
+// CIE 1931 2-degree colour matching functions, the multi-lobe Gaussian fit of Wyman, Sloan and
+// Shirley 2013 ("Simple Analytic Approximations to the CIE XYZ Color Matching Functions",
+// JCGT 2(2)), lambda in nm.
+double cieLobe(double lambda, double mu, double sigmaBelow, double sigmaAbove) {
+    double t = (lambda - mu) / (lambda < mu ? sigmaBelow : sigmaAbove);
+    return std::exp(-0.5 * t * t);
+}
+
+glm::dvec3 cieXYZ(double lambda) {
+    return {1.056 * cieLobe(lambda, 599.8, 37.9, 31.0) + 0.362 * cieLobe(lambda, 442.0, 16.0, 26.7) -
+                0.065 * cieLobe(lambda, 501.1, 20.4, 26.2),
+            0.821 * cieLobe(lambda, 568.8, 46.9, 40.5) + 0.286 * cieLobe(lambda, 530.9, 16.3, 31.1),
+            1.217 * cieLobe(lambda, 437.0, 11.8, 36.0) + 0.681 * cieLobe(lambda, 459.0, 26.0, 13.8)};
+}
+
+}  // namespace
+
 glm::vec3 blackbodyRGB(double kelvin) {
-    // Planck: B(lambda, T) = 2hc^2 / lambda^5 / (exp(c2 / (lambda T)) - 1), c2 = hc/k_B. Only
-    // ratios matter after normalising, so work with log B (minus the constant 2hc^2) to stay
-    // finite for any T > 0: at a few kelvin exp() overflows, at 1e30 K it is 1 + tiny.
+    // Planck: B(lambda, T) = 2hc^2 / lambda^5 / (exp(c2 / (lambda T)) - 1), c2 = hc/k_B,
+    // integrated against the CIE matching functions (360-830 nm, 1 nm steps) to XYZ, then to
+    // linear sRGB (D65), out-of-gamut negatives clipped, largest channel 1. Only ratios matter,
+    // so work with log B relative to its maximum to stay finite for any T > 0.
     constexpr double c2 = 1.438776877e-2;  // m K
-    constexpr int kSteps = 100;            // midpoint rule, 1 nm steps per 100 nm band
-    double logB[3][kSteps];
+    constexpr int kSteps = 471;
+    // Below 800 K the visible part is the far red tail, where the CMF fit's tails (not the real
+    // curves) would decide the colour: colder bodies get 800 K's deep red.
+    kelvin = std::max(kelvin, 800.0);
+    double logB[kSteps];
     double maxLog = -INFINITY;
-    for (int c = 0; c < 3; ++c) {
-        for (int i = 0; i < kSteps; ++i) {
-            double lambda = (kBandLo[c] + (i + 0.5) * (kBandHi[c] - kBandLo[c]) / kSteps) * 1e-9;
-            double x = c2 / (lambda * kelvin);
-            // log(exp(x) - 1), without overflow for large x or cancellation for small x.
-            double logDenom = x > 30.0 ? x + std::log1p(-std::exp(-x)) : std::log(std::expm1(x));
-            logB[c][i] = -5.0 * std::log(lambda) - logDenom;
-            maxLog = std::max(maxLog, logB[c][i]);
-        }
+    for (int i = 0; i < kSteps; ++i) {
+        double lambda = (360.0 + i) * 1e-9;
+        double x = c2 / (lambda * kelvin);
+        // log(exp(x) - 1), without overflow for large x or cancellation for small x.
+        double logDenom = x > 30.0 ? x + std::log1p(-std::exp(-x)) : std::log(std::expm1(x));
+        logB[i] = -5.0 * std::log(lambda) - logDenom;
+        maxLog = std::max(maxLog, logB[i]);
     }
-    glm::dvec3 band(0.0);
-    for (int c = 0; c < 3; ++c)
-        for (int i = 0; i < kSteps; ++i) band[c] += std::exp(logB[c][i] - maxLog);
-    double peak = std::max({band.r, band.g, band.b});  // > 0: the max sample contributes exp(0)
-    return glm::vec3(band / peak);
+    glm::dvec3 xyz(0.0);
+    for (int i = 0; i < kSteps; ++i) xyz += std::exp(logB[i] - maxLog) * cieXYZ(360.0 + i);
+    glm::dvec3 rgb(3.2404542 * xyz.x - 1.5371385 * xyz.y - 0.4985314 * xyz.z,
+                   -0.9692660 * xyz.x + 1.8760108 * xyz.y + 0.0415560 * xyz.z,
+                   0.0556434 * xyz.x - 0.2040259 * xyz.y + 1.0572252 * xyz.z);
+    rgb = glm::max(rgb, glm::dvec3(0.0));
+    double peak = std::max({rgb.r, rgb.g, rgb.b});
+    return glm::vec3(rgb / peak);  // peak > 0 from 800 K up
 }
 
 }  // namespace kettle

@@ -27,8 +27,8 @@ std::string namedSpectrumNames();
 // exact for constant spectra and keeps a reflectance in [0,1] in [0,1].
 glm::vec3 sampledSpectrumToRGB(const std::vector<double>& lambda, const std::vector<double>& value);
 
-// Colour of a blackbody at `kelvin` (> 0): Planck's law averaged over the same three bands as
-// sampledSpectrumToRGB (same approximation), scaled so the largest channel is 1. Like pbrt-v4's
+// Colour of a blackbody at `kelvin` (> 0): Planck's law through the CIE 1931 matching functions
+// to linear sRGB (out-of-gamut negatives clipped), scaled so the largest channel is 1. Like pbrt-v4's
 // normalised BlackbodySpectrum, it gives a colour only; brightness comes from the light's scale.
 glm::vec3 blackbodyRGB(double kelvin);
 
