@@ -1,5 +1,5 @@
-// Unidirectional path tracer: next-event estimation at every non-delta vertex (one light, chosen
-// in proportion to power), BSDF sampling to continue, MIS (power heuristic) between the two
+// Unidirectional path tracer: next-event estimation at every non-delta vertex (one light, by its
+// select_pdf), BSDF sampling to continue, MIS (power heuristic) between the two
 // wherever both can reach a light (infinite and area lights), Russian roulette. maxdepth counts
 // scattering events as in pbrt-v4. params->mis_mode can switch either technique off (tests,
 // charts).
@@ -140,7 +140,7 @@ inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
         if (mat.reflectance_texture >= 0)  // clamped to [0, 1] like pbrt-v4's diffuse reflectance
             mat.reflectance.xyz = clamp(texture_lookup(sc->texels, &sc->textures[mat.reflectance_texture], sh.uv), 0.0f, 1.0f);
 
-        // Next-event estimation: one light, chosen in proportion to power.
+        // Next-event estimation: one light, chosen by select_pdf (render/scene_arrays.cpp).
         float u_select = rng_next(rng);
         float2 u_light = rng_next2(rng);
         if (lset->count > 0 && !bsdf_is_delta(m)) {

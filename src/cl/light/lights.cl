@@ -1,5 +1,5 @@
 // Every light kind: sampling toward a shading point (next-event estimation), the solid-angle pdf
-// another technique needs for MIS, emitted radiance, and power-proportional light selection.
+// another technique needs for MIS, emitted radiance, and light selection (by select_pdf).
 #ifndef KETTLE_LIGHT_CL
 #define KETTLE_LIGHT_CL
 
@@ -31,7 +31,7 @@ inline float3 sample_uniform_sphere(float2 u) {
     return (float3)(r * cos(phi), r * sin(phi), z);
 }
 
-// Index of the light chosen by u (power-proportional: its select_pdf).
+// Index of the light chosen by u, with probability select_pdf (host: render/scene_arrays.cpp).
 inline uint light_select(const LightSet* ls, float u) {
     uint lo = 0, hi = ls->count;
     while (hi - lo > 1u) {
