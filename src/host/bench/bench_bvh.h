@@ -11,7 +11,7 @@ struct BenchBvhArgs {
     std::string meshPath;  // empty: the generated knot mesh
     int resolution = 512;
     int threads = 0;       // 0: hardware threads
-    int repeat = 3;
+    int repeat = 7;  // best of: fewer let background noise through (seen: Embree 33% slow in one of 3)
     std::string device;
 };
 
