@@ -142,7 +142,7 @@ inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
 
         // Next-event estimation: one light, chosen by select_pdf (render/scene_arrays.cpp).
         float u_select = rng_next(rng);
-        float2 u_light = rng_next2(rng);
+        float4 u_light = (float4)(rng_next2(rng), rng_next2(rng));
         if (lset->count > 0 && !bsdf_is_delta(m)) {
             uint li = light_select(lset, u_select);
             __global const Light* light = &lset->lights[li];

@@ -10,7 +10,7 @@
 
 typedef struct {
     __global const float4* texels;
-    __global const float* dist;  // pdf per texel, conditional cdfs, marginal cdf
+    __global const float* dist;  // pdf per texel, alias-table probabilities, alias texels (bits)
     uint width, height, mapping;
     float4 light_from_world[3];
 } Environment;
@@ -96,29 +96,15 @@ inline float3 env_lookup(const Environment* e, float3 w, float* pdf) {
     return e->texels[i].xyz;
 }
 
-// Index k with cdf[k] <= u < cdf[k + 1] among n bins, and the position within the bin.
-inline uint env_search(__global const float* cdf, uint n, float u, float* frac) {
-    uint lo = 0, hi = n;
-    while (hi - lo > 1u) {
-        uint mid = (lo + hi) / 2u;
-        if (cdf[mid] <= u) lo = mid; else hi = mid;
-    }
-    float width = cdf[lo + 1] - cdf[lo];
-    *frac = width > 0.0f ? clamp((u - cdf[lo]) / width, 0.0f, 0.99999994f) : 0.5f;
-    return lo;
-}
-
-// World direction, its image radiance and its solid-angle pdf.
-inline float3 env_sample(const Environment* e, float2 u, float3* w, float* pdf) {
-    uint wdt = e->width, h = e->height;
-    __global const float* conditional = e->dist + wdt * h;
-    __global const float* marginal = conditional + h * (wdt + 1u);
-    float fy, fx;
-    uint row = env_search(marginal, h, u.y, &fy);
-    uint col = env_search(conditional + row * (wdt + 1u), wdt, u.x, &fx);
-    float2 uv = (float2)(((float)col + fx) / (float)wdt, ((float)row + fy) / (float)h);
+// World direction, its image radiance and its solid-angle pdf. u.x picks an alias-table column,
+// u.y accepts it or takes its alias, u.zw place the direction within the texel.
+inline float3 env_sample(const Environment* e, float4 u, float3* w, float* pdf) {
+    uint n = e->width * e->height;
+    uint column = min((uint)(u.x * (float)n), n - 1u);
+    uint i = u.y < e->dist[n + column] ? column : as_uint(e->dist[2u * n + column]);
+    uint row = i / e->width, col = i - row * e->width;
+    float2 uv = (float2)(((float)col + u.z) / (float)e->width, ((float)row + u.w) / (float)e->height);
     float3 wl = e->mapping == ENV_MAPPING_LATLONG ? env_latlong_to_sphere(uv) : env_equal_area_square_to_sphere(uv);
-    uint i = row * wdt + col;
     *pdf = env_pdf_from_uv(e, e->dist[i], wl);
     *w = env_to_world(e, wl);
     return e->texels[i].xyz;

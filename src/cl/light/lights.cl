@@ -84,7 +84,8 @@ inline float light_triangle_pdf(__global const Light* l, float3 p, float3 y) {
 
 // --- Sampling any light -------------------------------------------------------------------------
 
-inline bool light_sample(const LightSet* ls, __global const Light* l, float3 p, float2 u, LightSample* s) {
+// u: four uniform numbers (the environment uses all four, the others u.xy).
+inline bool light_sample(const LightSet* ls, __global const Light* l, float3 p, float4 u, LightSample* s) {
     if (l->type == LIGHT_POINT) {
         float3 to = l->position.xyz - p;
         float d2 = dot(to, to);
@@ -108,7 +109,7 @@ inline bool light_sample(const LightSet* ls, __global const Light* l, float3 p, 
         s->distance = INFINITY;
         s->is_delta = false;
         if (ls->env.width == 0) {  // constant only: uniform directions
-            s->wi = sample_uniform_sphere(u);
+            s->wi = sample_uniform_sphere(u.xy);
             s->radiance = ls->env_constant;
             s->pdf = INV_4PI_F;
             return true;

@@ -1,23 +1,43 @@
 #include "render/environment.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace kettle {
 namespace {
 
 double luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
 
-// Fills cdf[0..n] from weights; all-zero weights give the uniform cdf.
-void buildCdf(const double* weights, int n, float* cdf) {
+// Alias table over `weights` (Vose): column i keeps itself with probability prob[i] and gives
+// the rest to alias[i]; every column is picked with probability 1/n. All-zero weights: uniform.
+void buildAliasTable(const std::vector<double>& weights, float* prob, float* aliasBits) {
+    const size_t n = weights.size();
     double total = 0.0;
-    for (int i = 0; i < n; ++i) total += weights[i];
-    cdf[0] = 0.0f;
-    double acc = 0.0;
-    for (int i = 0; i < n; ++i) {
-        acc += total > 0.0 ? weights[i] : 1.0;
-        cdf[i + 1] = (float)(acc / (total > 0.0 ? total : n));
+    for (double w : weights) total += w;
+    std::vector<double> scaled(n);
+    std::vector<uint32_t> small, large, alias(n);
+    for (size_t i = 0; i < n; ++i) {
+        scaled[i] = total > 0.0 ? weights[i] * n / total : 1.0;
+        alias[i] = (uint32_t)i;
+        (scaled[i] < 1.0 ? small : large).push_back((uint32_t)i);
     }
-    cdf[n] = 1.0f;
+    while (!small.empty() && !large.empty()) {
+        uint32_t s = small.back(), l = large.back();
+        small.pop_back();
+        alias[s] = l;
+        scaled[l] -= 1.0 - scaled[s];  // l gives column s what it lacks
+        if (scaled[l] < 1.0) {
+            large.pop_back();
+            small.push_back(l);
+        }
+    }
+    for (uint32_t i : small) scaled[i] = 1.0;  // rounding leftovers are full columns
+    for (uint32_t i : large) scaled[i] = 1.0;
+    for (size_t i = 0; i < n; ++i) {
+        prob[i] = (float)std::min(1.0, scaled[i]);
+        std::memcpy(&aliasBits[i], &alias[i], sizeof(uint32_t));
+    }
 }
 
 }  // namespace
@@ -54,22 +74,14 @@ EnvironmentArrays buildEnvironment(const SceneLight* image, glm::vec3 constant) 
     }
     env.averageLuminance = solidAngle > 0.0 ? weighted / solidAngle : 0.0;
 
-    env.distribution.assign(envMarginalOffset(w, h) + h + 1, 0.0f);
+    const size_t n = (size_t)w * h;
+    env.distribution.assign(3 * n, 0.0f);
     double total = 0.0;
     for (double v : importance) total += v;
-    double mean = total / ((double)w * h);
-    for (size_t i = 0; i < importance.size(); ++i)
-        env.distribution[i] = mean > 0.0 ? (float)(importance[i] / mean) : 1.0f;
-    std::vector<double> rowSums(h, 0.0);
-    for (int y = 0; y < h; ++y) {
-        buildCdf(&importance[(size_t)y * w], w, &env.distribution[envConditionalOffset(w, h) + (size_t)y * (w + 1)]);
-        for (int x = 0; x < w; ++x) rowSums[y] += importance[(size_t)y * w + x];
-    }
-    buildCdf(rowSums.data(), h, &env.distribution[envMarginalOffset(w, h)]);
-    if (!(mean > 0.0)) {
-        // Black map and no constant: uniform pdf, consistent with the uniform cdfs.
-        for (size_t i = 0; i < importance.size(); ++i) env.distribution[i] = 1.0f;
-    }
+    double mean = total / (double)n;
+    for (size_t i = 0; i < n; ++i)
+        env.distribution[i] = mean > 0.0 ? (float)(importance[i] / mean) : 1.0f;  // black: uniform
+    buildAliasTable(importance, &env.distribution[n], &env.distribution[2 * n]);
     return env;
 }
 
