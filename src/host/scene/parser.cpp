@@ -85,15 +85,6 @@ bool contains(std::initializer_list<const char*> names, const std::string& s) {
     failChoice(type.loc(), type.text, type.text, what, supported, pbrtOnly);
 }
 
-bool finiteMatrix(const glm::mat4& m) {
-    for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r)
-            if (!std::isfinite(m[c][r])) return false;
-    return true;
-}
-
-bool finiteVec(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
-
 // Illuminance of an environment map (at scale 1) on an upward (+z in light space) surface: the
 // integral of Y(L) cos(theta) over the upper hemisphere, each texel weighted by its solid angle.
 // Equal-area texels all cover 4 pi / texels, with cos(theta) = 1 - (|u'| + |v'|)^2 at the texel
@@ -293,7 +284,7 @@ private:
 
         // pbrt-v4: the CTM here is camera-from-world (it also names it the "camera" coordinate
         // system, which we do not support).
-        if (!finiteMatrix(gs_.ctm) || glm::determinant(glm::dmat4(gs_.ctm)) == 0.0)
+        if (!allFinite(gs_.ctm) || glm::determinant(glm::dmat4(gs_.ctm)) == 0.0)
             fail(t, "the camera transform is singular or not finite");
         cam.cameraFromWorld = gs_.ctm;
         scene_.camera = cam;
@@ -695,7 +686,7 @@ private:
         bool twoSided = ps.getBool("twosided", false);
         ps.checkAllUsed();
         glm::vec3 emission = L * scale;
-        if (!finiteVec(emission)) fail(t, "the area light's emission is not finite");
+        if (!allFinite(emission)) fail(t, "the area light's emission is not finite");
         gs_.areaEmission = emission;
         gs_.areaTwoSided = twoSided;
     }
@@ -804,7 +795,7 @@ private:
     void lightSource(const Token& t) {
         Token type = expectString(t, "a light type");
         ParamList ps = ParamList::parse(tokens_, "LightSource " + inQuotes(type.text));
-        if (!finiteMatrix(gs_.ctm)) fail(t, "the current transform is not finite");
+        if (!allFinite(gs_.ctm)) fail(t, "the current transform is not finite");
         SceneLight light;
         light.loc = t.loc();
 
@@ -832,7 +823,7 @@ private:
             glm::vec3 from = ps.getPoint3("from").value_or(glm::vec3(0.0f));
             glm::vec4 p = gs_.ctm * glm::vec4(from, 1.0f);
             light.position = glm::vec3(p) / p.w;
-            if (!finiteVec(light.position)) fail(t, "the light position is not finite");
+            if (!allFinite(light.position)) fail(t, "the light position is not finite");
         } else if (type.text == "distant") {
             light.type = SceneLight::Type::Distant;
             glm::vec3 L = ps.getSpectrum("L", SpectrumUse::Illuminant).value_or(glm::vec3(1.0f));
@@ -864,7 +855,7 @@ private:
             failType(type, "light", {"point", "distant", "infinite"}, {"spot", "goniometric", "projection"});
         }
         ps.checkAllUsed();
-        if (!finiteVec(light.emission)) fail(t, "the light's emission is not finite");
+        if (!allFinite(light.emission)) fail(t, "the light's emission is not finite");
         scene_.lights.push_back(light);
     }
 

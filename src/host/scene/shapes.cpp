@@ -56,14 +56,6 @@ SceneMesh makeSphereMesh(float radius) {
 
 namespace {
 
-bool finite(const glm::dmat4& m) {
-    for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r)
-            if (!std::isfinite(m[c][r])) return false;
-    return true;
-}
-
-bool finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 // float(d) is undefined beyond float range, so check in double first.
 bool fitsFloat(const glm::dvec3& v) {
@@ -77,7 +69,7 @@ void transformMesh(SceneMesh& mesh, const glm::mat4& worldFromObject, const Sour
                    bool reverseOrientation) {
     // Double precision: the normal matrix of a badly scaled transform loses little this way.
     const glm::dmat4 m(worldFromObject);
-    if (!finite(m)) throw SceneError(loc, "the current transform is not finite");
+    if (!allFinite(m)) throw SceneError(loc, "the current transform is not finite");
     // The linear part decides invertibility of the normal matrix and handedness.
     const double det = glm::determinant(glm::dmat3(m));
     if (!(std::fabs(det) > 0.0) || !std::isfinite(det))
@@ -87,7 +79,7 @@ void transformMesh(SceneMesh& mesh, const glm::mat4& worldFromObject, const Sour
     for (glm::vec3& p : mesh.positions) {
         glm::dvec4 q = m * glm::dvec4(glm::dvec3(p), 1.0);
         glm::dvec3 w = glm::dvec3(q) / q.w;
-        if (!finite(w) || !fitsFloat(w)) throw SceneError(loc, "a transformed vertex position is not finite");
+        if (!allFinite(w) || !fitsFloat(w)) throw SceneError(loc, "a transformed vertex position is not finite");
         p = glm::vec3(w);
     }
     for (glm::vec3& n : mesh.normals) {

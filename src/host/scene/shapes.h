@@ -5,7 +5,19 @@
 
 #include <glm/glm.hpp>
 
+#include <cmath>
+
 namespace kettle {
+
+// True when every component of a glm vector or matrix (float or double) is finite.
+inline bool allFinite(float x) { return std::isfinite(x); }
+inline bool allFinite(double x) { return std::isfinite(x); }
+template <typename T>
+bool allFinite(const T& v) {
+    for (int i = 0; i < T::length(); ++i)
+        if (!allFinite(v[i])) return false;
+    return true;
+}
 
 // Sphere tessellation: a UV sphere with 2-degree steps in both angles, kSphereThetaBands bands
 // from pole to pole and kSpherePhiSegments segments around, 2 * 180 * 89 = 32,040 triangles.
