@@ -283,22 +283,35 @@ double meanDifferenceZ(const Image& a, const Image& b) {
 
 // Furnace with an area light: a diffuse sphere of albedo 1 inside a two-sided emitting sphere
 // (L = 1, black material): every pixel sees radiance 1, by NEE alone, BSDF sampling alone, and
-// MIS (per-pixel threshold 5 standard errors, image mean 4, as in the furnace test above).
+// MIS (per-pixel threshold 5 standard errors, image mean 4, as in the furnace test above). Twice:
+// with the light far (3.2 away) and close (0.25 away: shadow rays aimed along the direction from
+// the un-offset point used to hit the light itself there; found in review, MIS image mean was 61
+// standard errors low).
 TEST(Render, AreaLightEnclosureIsOneWithEveryTechnique) {
-    Scene s = baseScene(24, {0, -2.5f, 0}, {0, 0, 0}, {0, 0, 1}, 60.0f);
-    SceneMaterial white, black;
-    white.reflectance = glm::vec3(1.0f);
-    black.reflectance = glm::vec3(0.0f);
-    addSphere(s, 0.8f, addMaterial(s, white));
-    SceneMesh shell = makeSphereMesh(4.0f);
-    shell.material = addMaterial(s, black);
-    shell.emission = glm::vec3(1.0f);
-    shell.twoSided = true;
-    s.meshes.push_back(shell);
-    s.integrator.maxDepth = 50;
-    for (uint32_t mode : {MIS_BOTH, MIS_LIGHT_ONLY, MIS_BSDF_ONLY}) {
-        SCOPED_TRACE("mis mode " + std::to_string(mode));
-        expectEveryPixel(render(s, 32, 3, mode), 1.0f, 1e-4);
+    for (float shellRadius : {4.0f, 1.05f}) {
+        Scene s = baseScene(24, {0, -shellRadius * 0.9f, 0}, {0, 0, 0}, {0, 0, 1}, 60.0f);
+        SceneMaterial white, black;
+        white.reflectance = glm::vec3(1.0f);
+        black.reflectance = glm::vec3(0.0f);
+        addSphere(s, 0.8f, addMaterial(s, white));
+        SceneMesh shell = makeSphereMesh(shellRadius);
+        shell.material = addMaterial(s, black);
+        shell.emission = glm::vec3(1.0f);
+        shell.twoSided = true;
+        s.meshes.push_back(shell);
+        s.integrator.maxDepth = 50;
+        for (uint32_t mode : {MIS_BOTH, MIS_LIGHT_ONLY, MIS_BSDF_ONLY}) {
+            SCOPED_TRACE("shell " + std::to_string(shellRadius) + ", mis mode " + std::to_string(mode));
+            if (mode == MIS_LIGHT_ONLY && shellRadius < 2.0f) {
+                // Close to the shell only 12% of uniformly placed light samples are above a
+                // point's horizon, so at 32 spp about 2% of pixels draw no visible sample at all
+                // (0.88^32) and per-pixel statistics mean nothing: judge the image mean.
+                ZStats z = zScores(render(s, 64, 3, mode), glm::vec3(1.0f));
+                EXPECT_LT(z.imageZ, 4.0);
+                continue;
+            }
+            expectEveryPixel(render(s, 32, 3, mode), 1.0f, 1e-4);
+        }
     }
 }
 

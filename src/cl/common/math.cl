@@ -44,9 +44,14 @@ inline Frame frame_from_normal_tangent(float3 n, float3 tangent) {
 inline float3 frame_to_local(Frame f, float3 v) { return (float3)(dot(v, f.t), dot(v, f.b), dot(v, f.n)); }
 inline float3 frame_to_world(Frame f, float3 v) { return f.t * v.x + f.b * v.y + f.n * v.z; }
 
+// a^2 / (a^2 + b^2), written as 1 / (1 + (b/a)^2) so pdfs beyond 1e19 (tiny emitters seen at
+// grazing angles) do not overflow to inf / inf.
 inline float power_heuristic(float pdf_a, float pdf_b) {
-    float a = pdf_a * pdf_a, b = pdf_b * pdf_b;
-    return (a + b) > 0.0f ? a / (a + b) : 0.0f;
+    if (!(pdf_a > 0.0f)) return 0.0f;
+    if (!(pdf_b > 0.0f)) return 1.0f;
+    if (isinf(pdf_a)) return isinf(pdf_b) ? 0.5f : 1.0f;
+    float r = pdf_b / pdf_a;
+    return 1.0f / (1.0f + r * r);
 }
 
 #endif

@@ -47,7 +47,10 @@ inline LightSet light_set_make(__global const RenderParams* p, __global const Li
     ls.env.width = p->env_width;
     ls.env.height = p->env_height;
     ls.env.mapping = p->env_mapping;
-    for (int i = 0; i < 3; ++i) ls.env.light_from_world[i] = p->env_light_from_world[i];
+    for (int i = 0; i < 3; ++i) {
+        ls.env.light_from_world[i] = p->env_light_from_world[i];
+        ls.env.world_from_light[i] = p->env_world_from_light[i];
+    }
     return ls;
 }
 
@@ -142,7 +145,9 @@ inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
 
         // Next-event estimation: one light, chosen by select_pdf (render/scene_arrays.cpp).
         float u_select = rng_next(rng);
-        float4 u_light = (float4)(rng_next2(rng), rng_next2(rng));
+        float2 u_light_a = rng_next2(rng);  // separate draws: the order of calls inside a vector
+        float2 u_light_b = rng_next2(rng);  // literal is unspecified
+        float4 u_light = (float4)(u_light_a, u_light_b);
         if (lset->count > 0 && !bsdf_is_delta(m)) {
             uint li = light_select(lset, u_select);
             __global const Light* light = &lset->lights[li];
@@ -155,8 +160,18 @@ inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
                 float3 f = bsdf_eval(m, wo, wi, entering, &bsdf_pdf);
                 // The shading and geometric normals must agree on which side the light is.
                 if (max_component(f) > 0.0f && (dot(ls.wi, sh.ng) > 0.0f) == (wi.z > 0.0f)) {
+                    // Aim the shadow ray from the offset origin at the light point itself: aimed
+                    // along ls.wi from the offset origin it crossed the light's own plane before
+                    // its end and counted the light as its occluder (lights closer than ~1).
                     float3 o = surface_offset_origin(sh.p, sh.ng, ls.wi);
-                    if (!scene_occluded(sc, o, ls.wi, ls.distance, rays)) {
+                    float3 shadow_dir = ls.wi;
+                    float shadow_dist = ls.distance;
+                    if (isfinite(ls.distance)) {
+                        float3 to = sh.p + ls.wi * ls.distance - o;
+                        shadow_dist = length(to);
+                        shadow_dir = to / shadow_dist;
+                    }
+                    if (!scene_occluded(sc, o, shadow_dir, shadow_dist, rays)) {
                         float pdf = light->select_pdf * ls.pdf;
                         float w = (ls.is_delta || prm->mis_mode == MIS_LIGHT_ONLY) ? 1.0f : power_heuristic(pdf, bsdf_pdf);
                         L += beta * f * fabs(wi.z) * ls.radiance * (w / pdf);
@@ -178,10 +193,11 @@ inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
         prev_pdf = bs.pdf;
         prev_p = sh.p;
 
-        // Russian roulette (pbrt-v4 rule): once past the second bounce, survive with max(beta).
+        // Russian roulette (pbrt-v4 rule): from the second scattering event on, survive with
+        // max(beta) (times eta_scale).
         float rr_beta = max_component(beta) * eta_scale;
         if (!(max_component(beta) > 0.0f)) break;
-        if (rr_beta < 1.0f && depth > 2) {
+        if (rr_beta < 1.0f && depth > 1) {
             float q = fmax(0.0f, 1.0f - rr_beta);
             if (rng_next(rng) < q) break;
             beta /= 1.0f - q;

@@ -18,7 +18,9 @@ __kernel void test_light_sample(__global const RenderParams* params, __global co
     LightSet ls = light_set_make(params, lights, light_cdf, env_texels, env_dist);
     Rng rng = rng_make(i, 0u, seed);
     LightSample s;
-    float4 u = (float4)(rng_next2(&rng), rng_next2(&rng));
+    float2 ua = rng_next2(&rng);
+    float2 ub = rng_next2(&rng);
+    float4 u = (float4)(ua, ub);
     bool ok = light_sample(&ls, &lights[index], p.xyz, u, &s);
     out[2 * i] = ok ? (float4)(s.wi, s.pdf) : (float4)(0.0f);
     out[2 * i + 1] = ok ? (float4)(s.radiance, 1.0f) : (float4)(0.0f);

@@ -12,7 +12,8 @@ typedef struct {
     __global const float4* texels;
     __global const float* dist;  // pdf per texel, alias-table probabilities, alias texels (bits)
     uint width, height, mapping;
-    float4 light_from_world[3];
+    float4 light_from_world[3];  // its rows
+    float4 world_from_light[3];  // its inverse's columns
 } Environment;
 
 // Unit square -> unit sphere, equal area (pbrt-v4's EqualAreaSquareToSphere convention).
@@ -62,13 +63,16 @@ inline float2 env_sphere_to_latlong(float3 d) {
     return (float2)(phi * (0.5f * INV_PI_F), atan2(length(d.xy), d.z) * INV_PI_F);
 }
 
+// The host passes the linear part of the light's transform; normalising keeps a scaled CTM at
+// the LightSource from bending the lookups (pbrt-v4 normalises too).
 inline float3 env_to_light(const Environment* e, float3 w) {
-    return (float3)(dot(e->light_from_world[0].xyz, w), dot(e->light_from_world[1].xyz, w),
-                    dot(e->light_from_world[2].xyz, w));
+    return normalize((float3)(dot(e->light_from_world[0].xyz, w), dot(e->light_from_world[1].xyz, w),
+                              dot(e->light_from_world[2].xyz, w)));
 }
 
-inline float3 env_to_world(const Environment* e, float3 w) {  // the rows form a rotation
-    return e->light_from_world[0].xyz * w.x + e->light_from_world[1].xyz * w.y + e->light_from_world[2].xyz * w.z;
+inline float3 env_to_world(const Environment* e, float3 w) {  // the inverse direction mapping
+    return normalize(e->world_from_light[0].xyz * w.x + e->world_from_light[1].xyz * w.y +
+                     e->world_from_light[2].xyz * w.z);
 }
 
 inline uint env_texel_index(const Environment* e, float2 uv) {
@@ -84,7 +88,7 @@ inline float2 env_uv_of(const Environment* e, float3 w_light) {
 // Solid-angle pdf of direction w_light given the pdf over the unit square.
 inline float env_pdf_from_uv(const Environment* e, float pdf_uv, float3 w_light) {
     if (e->mapping == ENV_MAPPING_EQUAL_AREA) return pdf_uv * INV_4PI_F;
-    float sin_theta = safe_sqrt(1.0f - w_light.z * w_light.z);
+    float sin_theta = length(w_light.xy);  // not sqrt(1 - z^2): that cancels near the poles
     return sin_theta > 0.0f ? pdf_uv / (2.0f * PI_F * PI_F * sin_theta) : 0.0f;
 }
 
@@ -101,7 +105,7 @@ inline float3 env_lookup(const Environment* e, float3 w, float* pdf) {
 inline float3 env_sample(const Environment* e, float4 u, float3* w, float* pdf) {
     uint n = e->width * e->height;
     uint column = min((uint)(u.x * (float)n), n - 1u);
-    uint i = u.y < e->dist[n + column] ? column : as_uint(e->dist[2u * n + column]);
+    uint i = u.y < e->dist[n + column] ? column : (uint)e->dist[2u * n + column];
     uint row = i / e->width, col = i - row * e->width;
     float2 uv = (float2)(((float)col + u.z) / (float)e->width, ((float)row + u.w) / (float)e->height);
     float3 wl = e->mapping == ENV_MAPPING_LATLONG ? env_latlong_to_sphere(uv) : env_equal_area_square_to_sphere(uv);

@@ -19,7 +19,8 @@
     OFFSET(RenderParams, screen_x) OFFSET(RenderParams, width) OFFSET(RenderParams, seed)        \
     OFFSET(RenderParams, sample_begin) OFFSET(RenderParams, env_light_index)                     \
     OFFSET(RenderParams, filter_type) OFFSET(RenderParams, filter_sigma)                         \
-    OFFSET(RenderParams, env_light_from_world) OFFSET(RenderParams, env_width)                   \
+    OFFSET(RenderParams, env_light_from_world) OFFSET(RenderParams, env_world_from_light)        \
+    OFFSET(RenderParams, env_width)                                                              \
     OFFSET(RenderParams, env_mapping) OFFSET(RenderParams, mis_mode)                             \
     OFFSET(RenderParams, pixel_begin)                                                            \
     OFFSET(RenderParams, filter_cdf_x) OFFSET(RenderParams, filter_cdf_y)                        \

@@ -70,7 +70,7 @@ typedef struct {
     float4 p1, p2;     // triangle: the other vertices (emits on the side of (p1-p0) x (p2-p0))
     uint type;         // LIGHT_*
     uint two_sided;    // triangle: emits on both sides
-    float select_pdf;  // probability that light selection picks this light (power-proportional)
+    float select_pdf;  // probability that light selection picks this light (render/scene_arrays.cpp)
     float area;        // triangle: its area
 } Light;
 
@@ -121,7 +121,8 @@ typedef struct {
     // Environment image of the infinite light (env_width == 0: constant only). Directions are
     // taken to the map's frame by the rows of env_light_from_world. The distribution arrays
     // (see light/environment.cl) follow the texels in the env buffers.
-    float4 env_light_from_world[3];
+    float4 env_light_from_world[3];  // rows of the linear part of the map's inverse transform
+    float4 env_world_from_light[3];  // columns of its inverse (rotations and uniform scales)
     uint env_width;
     uint env_height;
     uint env_mapping;       // ENV_MAPPING_*

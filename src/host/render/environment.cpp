@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 namespace kettle {
 namespace {
@@ -11,7 +10,8 @@ double luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g 
 
 // Alias table over `weights` (Vose): column i keeps itself with probability prob[i] and gives
 // the rest to alias[i]; every column is picked with probability 1/n. All-zero weights: uniform.
-void buildAliasTable(const std::vector<double>& weights, float* prob, float* aliasBits) {
+// Alias indices are stored as float values, exact for n <= 2^24 (checked by the caller).
+void buildAliasTable(const std::vector<double>& weights, float* prob, float* aliasIndex) {
     const size_t n = weights.size();
     double total = 0.0;
     for (double w : weights) total += w;
@@ -36,7 +36,7 @@ void buildAliasTable(const std::vector<double>& weights, float* prob, float* ali
     for (uint32_t i : large) scaled[i] = 1.0;
     for (size_t i = 0; i < n; ++i) {
         prob[i] = (float)std::min(1.0, scaled[i]);
-        std::memcpy(&aliasBits[i], &alias[i], sizeof(uint32_t));
+        aliasIndex[i] = (float)alias[i];
     }
 }
 
@@ -50,6 +50,10 @@ EnvironmentArrays buildEnvironment(const SceneLight* image, glm::vec3 constant) 
         return env;
     }
     const int w = image->width, h = image->height;
+    // The device picks a column from one 24-bit uniform number and stores alias indices as floats.
+    if ((uint64_t)w * h > (1u << 24))
+        throw SceneError(image->loc, "environment map \"" + image->filename + "\" has " + std::to_string(w) + "x" +
+                                         std::to_string(h) + " texels; kettle samples at most 2^24 (e.g. 4096x4096)");
     env.width = w;
     env.height = h;
     env.mapping = image->mapping == SceneLight::Mapping::LatLong ? ENV_MAPPING_LATLONG : ENV_MAPPING_EQUAL_AREA;

@@ -19,7 +19,7 @@ struct EnvironmentArrays {
     std::vector<dev::float4> texels;  // linear rgb
     // [0, N): pdf over the unit square (u, v) of each texel (importance / mean importance);
     // [N, 2N): alias-table acceptance probability of each column; [2N, 3N): its alias texel
-    // (uint bits). N = W*H.
+    // (as a float, exact for N <= 2^24). N = W*H.
     std::vector<float> distribution;
     double averageLuminance = 0.0;  // over the sphere, by solid angle, constant included
 };

@@ -121,9 +121,11 @@ dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays
     p.env_width = (uint32_t)env.width;
     p.env_height = (uint32_t)env.height;
     p.env_mapping = env.mapping;
+    glm::mat3 worldFromLight = glm::inverse(arrays.envLightFromWorld);
     for (int r = 0; r < 3; ++r) {
         glm::vec3 row = glm::vec3(arrays.envLightFromWorld[0][r], arrays.envLightFromWorld[1][r], arrays.envLightFromWorld[2][r]);
         p.env_light_from_world[r] = f4(row);
+        p.env_world_from_light[r] = f4(worldFromLight[r]);  // glm: [r] is column r
     }
     p.mis_mode = MIS_BOTH;
 
