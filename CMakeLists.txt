@@ -66,6 +66,9 @@ target_link_libraries(kettle_core PUBLIC kettle_scene OpenCL::OpenCL
 target_compile_options(kettle_core PRIVATE -Wall -Wextra)
 
 add_executable(kettle ${PROJECT_SOURCE_DIR}/src/host/cli/main.cpp)
+if(KETTLE_SANITIZE)
+  target_sources(kettle PRIVATE ${PROJECT_SOURCE_DIR}/tests/sanitizers/sanitizer_defaults.cpp)
+endif()
 target_link_libraries(kettle PRIVATE kettle_core CLI11::CLI11)
 target_compile_options(kettle PRIVATE -Wall -Wextra)
 
@@ -74,6 +77,9 @@ if(KETTLE_BUILD_TESTS)
   find_package(GTest REQUIRED)
   file(GLOB KETTLE_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*.cpp)
   add_executable(kettle_tests ${KETTLE_TEST_SOURCES})
+  if(KETTLE_SANITIZE)
+    target_sources(kettle_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sanitizers/sanitizer_defaults.cpp)
+  endif()
   target_link_libraries(kettle_tests PRIVATE kettle_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(kettle_tests PRIVATE
     KETTLE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
@@ -94,10 +100,6 @@ if(KETTLE_BUILD_TESTS)
   # A bounded fuzz run of the scene parser and the PLY reader (libFuzzer, clang, own build folder).
   add_test(NAME Fuzz.SceneParserAndPlyReader30s COMMAND ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzzers.sh 30)
   set_tests_properties(Fuzz.SceneParserAndPlyReader30s PROPERTIES TIMEOUT 900)
-  set(KETTLE_TEST_ENV "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/kernel-cache")
-  if(KETTLE_SANITIZE)
-    list(APPEND KETTLE_TEST_ENV "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/sanitizers/lsan.supp"
-                                "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
-  endif()
-  gtest_discover_tests(kettle_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${KETTLE_TEST_ENV}")
+  gtest_discover_tests(kettle_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/kernel-cache")
 endif()
