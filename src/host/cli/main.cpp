@@ -58,6 +58,9 @@ struct RenderArgs {
 };
 
 int runRender(const RenderArgs& args) {
+    // From the start, so an interrupt during parsing, BVH or kernel builds is an orderly stop too.
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
     kettle::Scene scene = kettle::parseSceneFile(args.scene);
     int spp = args.spp > 0 ? args.spp : scene.sampler.pixelSamples;
     std::string out = args.outfile;
@@ -104,13 +107,15 @@ int runRender(const RenderArgs& args) {
         opt.onProgress = [&](int done, int total) {
             drawProgress(done, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
         };
-    std::signal(SIGINT, onSignal);
-    std::signal(SIGTERM, onSignal);
     kettle::RenderStats stats;
     kettle::FilmState film;
     kettle::Image img = renderer.render(opt, stats, args.resume.empty() ? nullptr : &resumed, &film);
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
+    if (stats.interrupted && img.spp == 0) {
+        std::fprintf(stderr, "kettle: interrupted before the first pass: nothing to write\n");
+        return 130;
+    }
 
     kettle::writeImage(out, img, args.variance, tone);
     if (stats.interrupted || args.checkpointSeconds > 0.0) {
