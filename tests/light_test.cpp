@@ -235,6 +235,26 @@ TEST(Light, TriangleSamplingPassesChi2) {
     EXPECT_NEAR(mean, omega, 4.0 * se) << "solid angle " << omega;
 }
 
+// A one-sided emitter emits on its winding's side, or where its vertex normals point when it has
+// them (pbrt-v4 turns the geometric normal toward the shading normal).
+TEST(Light, OneSidedEmitterFacesItsNormals) {
+    for (bool flippedNormals : {false, true}) {
+        Scene s;
+        s.materials.push_back(SceneMaterial{});
+        SceneMesh m;
+        m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};  // winding normal +z
+        m.indices = {0, 1, 2};
+        m.emission = glm::vec3(1.0f);
+        if (flippedNormals) m.normals.assign(3, glm::vec3(0, 0, -1));
+        s.meshes.push_back(m);
+        SceneArrays a = flattenScene(s);
+        ASSERT_EQ(a.lights.size(), 1u);
+        const dev::Light& l = a.lights[0];
+        glm::vec3 p0(l.position.x, l.position.y, l.position.z), p1(l.p1.x, l.p1.y, l.p1.z), p2(l.p2.x, l.p2.y, l.p2.z);
+        EXPECT_EQ(glm::cross(p1 - p0, p2 - p0).z > 0.0f, !flippedNormals);
+    }
+}
+
 // Zero-area emitters (degenerate triangles) are no lights at all: no entry, no division by a zero
 // area, and the rest of the mesh still emits.
 TEST(Light, ZeroAreaTrianglesAreNotLights) {

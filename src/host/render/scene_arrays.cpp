@@ -1,6 +1,7 @@
 #include "render/scene_arrays.h"
 
 #include <chrono>
+#include <utility>
 #include <cmath>
 
 namespace kettle {
@@ -91,6 +92,16 @@ void buildLights(SceneArrays& out, const Scene& scene, const std::vector<glm::ve
         d.position = t.v0;
         d.p1 = t.v1;
         d.p2 = t.v2;
+        // A one-sided light emits on the side of (p1 - p0) x (p2 - p0). With vertex normals,
+        // pbrt-v4 turns the geometric normal toward the shading normal, so the normals decide:
+        // swapping p1 and p2 turns the emitting side (the triangle is the same).
+        const dev::TriangleInfo& info = out.infos[i];
+        if (!mesh->normals.empty() && out.vertices[info.i0].normal.w > 0.0f) {
+            glm::vec3 ns(0.0f);
+            for (uint32_t v : {info.i0, info.i1, info.i2})
+                ns += glm::vec3(out.vertices[v].normal.x, out.vertices[v].normal.y, out.vertices[v].normal.z);
+            if (glm::dot(glm::cross(p1 - p0, p2 - p0), ns) < 0.0f) std::swap(d.p1, d.p2);
+        }
         d.emission = f4(mesh->emission);
         d.two_sided = mesh->twoSided ? 1u : 0u;
         d.area = area;

@@ -97,7 +97,8 @@ struct SceneMesh {
     int material = 0;                // index into Scene::materials
     // AreaLightSource "diffuse" in effect at the Shape: emitted radiance L * scale (zero: not a
     // light). One-sided lights emit on the side of cross(p1 - p0, p2 - p0) (ReverseOrientation
-    // and mirroring transforms are already folded into the winding).
+    // and mirroring transforms are already folded into the winding), or, when the mesh has
+    // normals, on the side they point to (pbrt-v4; render/scene_arrays.cpp).
     glm::vec3 emission{0.0f};
     bool twoSided = false;
     SourceLoc loc;                   // the Shape directive that made it
