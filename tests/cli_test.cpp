@@ -1,15 +1,20 @@
 // The kettle executable as a user meets it: exit codes and messages for bad input, a render that
-// writes its image and prints its figures, `kettle devices`, and SIGINT keeping the accumulated
-// image.
+// writes its image and prints its figures, `kettle devices` and --device (whatever OpenCL
+// implementations are installed), no OpenCL platform, kernel build errors, and SIGINT keeping the
+// accumulated image.
 #include "render/image_io.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <regex>
+#include <set>
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
@@ -26,9 +31,10 @@ struct CliRun {
     std::string output;  // stdout and stderr
 };
 
-CliRun runKettle(const std::string& args) {
+// `env` goes before the binary on the shell's command line: "VAR=value ..." or "env -u VAR ...".
+CliRun runKettle(const std::string& args, const std::string& env = "") {
     fs::path log = fs::temp_directory_path() / ("kettle_cli_" + std::to_string(getpid()) + ".log");
-    std::string cmd = std::string(KETTLE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+    std::string cmd = env + " " + std::string(KETTLE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
     int status = std::system(cmd.c_str());
     std::ifstream in(log);
     std::stringstream ss;
@@ -44,6 +50,62 @@ fs::path writeTemp(const std::string& name, const std::string& text) {
 }
 
 const std::string kSmallScene = std::string(KETTLE_SCENES_DIR) + "/tests/reference-small.pbrt";
+
+std::vector<std::string> linesOf(const std::string& text) {
+    std::vector<std::string> lines;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    return lines;
+}
+
+struct ListedDevice {
+    int index;
+    std::string platform, device;
+};
+
+// `kettle devices` in its documented format: per device "[INDEX] PLATFORM / DEVICE" then
+// "    TYPE, VERSION, N compute units, X.X GiB, fp64 yes|no", indices from 0 in order; notes on
+// stderr start with "kettle: ". Fails the calling test on any other line.
+std::vector<ListedDevice> parseDeviceList(const std::string& output) {
+    static const std::regex head(R"(\[(\d+)\] (.+?) / (.+))");
+    static const std::regex detail(R"(    (CPU|GPU|accelerator|other), .*, \d+ compute units, \d+\.\d GiB, fp64 (yes|no))");
+    std::vector<ListedDevice> devices;
+    bool wantDetail = false;
+    for (const std::string& line : linesOf(output)) {
+        std::smatch m;
+        if (line.rfind("kettle: ", 0) == 0) continue;
+        if (wantDetail) {
+            EXPECT_TRUE(std::regex_match(line, detail)) << "not a detail line: \"" << line << "\"\n" << output;
+            wantDetail = false;
+        } else if (std::regex_match(line, m, head)) {
+            EXPECT_EQ(std::stoi(m[1]), (int)devices.size()) << output;
+            devices.push_back({std::stoi(m[1]), m[2], m[3]});
+            wantDetail = true;
+        } else {
+            ADD_FAILURE() << "not a device line: \"" << line << "\"\n" << output;
+        }
+    }
+    EXPECT_FALSE(wantDetail) << "the last device has no detail line:\n" << output;
+    return devices;
+}
+
+// A fresh folder, removed again however the test ends.
+struct TempDir {
+    fs::path path;
+    explicit TempDir(const std::string& name) : path(fs::temp_directory_path() / (name + "_" + std::to_string(getpid()))) {
+        fs::remove_all(path);
+        fs::create_directories(path);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+};
+
+std::string upper(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return (char)std::toupper(c); });
+    return s;
+}
 
 }  // namespace
 
@@ -125,10 +187,111 @@ TEST(Cli, OversizedFilmsAreRefusedWithTheirSizes) {
     EXPECT_NE(m.output.find("of device memory (geometry"), std::string::npos) << m.output;
 }
 
-TEST(Cli, DevicesListsPocl) {
+TEST(Cli, DevicesAreListedInTheDocumentedFormat) {
     CliRun r = runKettle("devices");
-    EXPECT_EQ(r.exitCode, 0);
-    EXPECT_NE(r.output.find("Portable Computing Language"), std::string::npos) << r.output;
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_FALSE(parseDeviceList(r.output).empty()) << r.output;
+}
+
+// Every listed index picks that device, and so does part of its platform's name in another case
+// (the first device of that platform). Each is a 1-spp render of the small scene.
+TEST(Cli, DeviceIndexAndPlatformNameSelectThatDevice) {
+    std::vector<ListedDevice> devices = parseDeviceList(runKettle("devices").output);
+    ASSERT_FALSE(devices.empty());
+    fs::path out = fs::temp_directory_path() / "kettle_cli_device.exr";
+    auto chosen = [&](const std::string& choice) {
+        CliRun r = runKettle("render " + kSmallScene + " --spp 1 -q -o " + out.string() + " --device '" + choice + "'");
+        EXPECT_EQ(r.exitCode, 0) << "--device " << choice << ":\n" << r.output;
+        return r.output;
+    };
+    std::set<std::string> platformsSeen;
+    for (const ListedDevice& d : devices) {
+        std::string line = "kettle: device [" + std::to_string(d.index) + "] " + d.platform + " / " + d.device + "\n";
+        std::string byIndex = chosen(std::to_string(d.index));
+        EXPECT_NE(byIndex.find(line), std::string::npos) << "--device " << d.index << ":\n" << byIndex;
+        if (!platformsSeen.insert(d.platform).second) continue;
+        std::string part = upper(d.platform.size() > 4 ? d.platform.substr(1) : d.platform);
+        std::string byName = chosen(part);
+        EXPECT_NE(byName.find(line), std::string::npos) << "--device " << part << ":\n" << byName;
+    }
+    fs::remove(out);
+}
+
+TEST(Cli, UnknownDeviceIsAnErrorNamingTheDevices) {
+    std::vector<ListedDevice> devices = parseDeviceList(runKettle("devices").output);
+    ASSERT_FALSE(devices.empty());
+    for (const std::string& choice : {std::string("nosuchdevice"), std::to_string(devices.size())}) {
+        CliRun r = runKettle("render " + kSmallScene + " --spp 1 -q -o /tmp/kettle_cli_nodevice.exr --device " + choice);
+        EXPECT_EQ(r.exitCode, 1) << r.output;
+        EXPECT_NE(r.output.find("\"" + choice + "\""), std::string::npos) << r.output;
+        for (const ListedDevice& d : devices)
+            EXPECT_NE(r.output.find("[" + std::to_string(d.index) + "] " + d.platform + " / " + d.device), std::string::npos)
+                << r.output;
+        EXPECT_EQ(r.output.find("rendering"), std::string::npos) << "refused after starting:\n" << r.output;
+    }
+}
+
+// Without a usable ICD (an empty vendors folder, or an .icd naming a missing library, which the
+// loader skips silently) both commands give one line saying what to install or check, exit 1.
+TEST(Cli, NoOpenClPlatformIsOneClearError) {
+    TempDir emptyDir("kettle_cli_vendors"), brokenDir("kettle_cli_vendors_broken");
+    const fs::path &empty = emptyDir.path, &broken = brokenDir.path;
+    std::ofstream(broken / "missing.icd") << "/nonexistent/libkettle_no_such_icd.so\n";
+    for (const fs::path& vendors : {empty, broken}) {
+        // Unset, not emptied: ocl-icd would take an empty OCL_ICD_FILENAMES for a library name.
+        std::string env = "env -u OCL_ICD_FILENAMES OCL_ICD_VENDORS=" + vendors.string();
+        for (const std::string& args : {std::string("devices"), "render " + kSmallScene + " -q -o /tmp/kettle_cli_nocl.exr"}) {
+            CliRun r = runKettle(args, env);
+            EXPECT_EQ(r.exitCode, 1) << args << ":\n" << r.output;
+            EXPECT_EQ(r.output.rfind("kettle: no OpenCL platform found: install", 0), 0u) << args << ":\n" << r.output;
+            EXPECT_NE(r.output.find("pocl-opencl-icd"), std::string::npos) << r.output;
+            EXPECT_NE(r.output.find("OCL_ICD_VENDORS=" + vendors.string()), std::string::npos) << r.output;
+            EXPECT_EQ(linesOf(r.output).size(), 1u) << args << ":\n" << r.output;
+            if (vendors == broken)
+                EXPECT_NE(r.output.find("missing.icd names /nonexistent/libkettle_no_such_icd.so, which does not load"),
+                          std::string::npos) << r.output;
+        }
+    }
+}
+
+// A kernel that does not compile: the message starts with the file and line of the error (in the
+// KETTLE_CL_DIR copy, through the includes), then names the program and device.
+TEST(Cli, KernelBuildErrorNamesFileAndLine) {
+    TempDir copy("kettle_cli_cl");
+    const fs::path& dir = copy.path;
+    fs::copy(KETTLE_CL_SOURCE_DIR, dir, fs::copy_options::recursive);
+    // The error goes at the end of the first file the render kernel includes.
+    std::string included;
+    {
+        std::ifstream in(dir / "kernels" / "render.cl");
+        for (std::string line; included.empty() && std::getline(in, line);) {
+            std::smatch m;
+            if (std::regex_search(line, m, std::regex(R"re(^\s*#\s*include\s+"([^"]+)")re"))) included = m[1];
+        }
+    }
+    ASSERT_FALSE(included.empty());
+    std::string text;
+    {
+        std::ifstream in(dir / included);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        text = ss.str();
+    }
+    if (!text.empty() && text.back() != '\n') text += '\n';
+    int errorLine = (int)std::count(text.begin(), text.end(), '\n') + 1;
+    std::ofstream(dir / included) << text << "#error kettle_cli_test_error\n";
+
+    CliRun r = runKettle("render " + kSmallScene + " --spp 1 -q -o /tmp/kettle_cli_builderror.exr",
+                         "KETTLE_CL_DIR=" + dir.string());
+    EXPECT_EQ(r.exitCode, 1) << r.output;
+    std::string location = (dir / included).string() + ":" + std::to_string(errorLine) + ":";
+    std::vector<std::string> lines = linesOf(r.output);
+    auto first = std::find_if(lines.begin(), lines.end(), [&](const std::string& l) { return l.rfind(location, 0) == 0; });
+    ASSERT_NE(first, lines.end()) << "no line starts with " << location << ":\n" << r.output;
+    EXPECT_NE(first->find(" error: "), std::string::npos) << *first;
+    EXPECT_NE(first->find("kettle_cli_test_error"), std::string::npos) << *first;
+    ASSERT_NE(first + 1, lines.end()) << r.output;
+    EXPECT_EQ((first + 1)->rfind("building OpenCL program kernels/", 0), 0u) << r.output;
 }
 
 // SIGINT during a long render: exit code 130 and the image of the passes completed so far, with
@@ -151,7 +314,11 @@ TEST(Cli, InterruptedRenderKeepsAccumulatedImage) {
     fs::path checkpoint = fs::temp_directory_path() / "kettle_cli_interrupted.checkpoint.exr";
     fs::remove(checkpoint);
     for (int i = 0; i < 1200 && !fs::exists(checkpoint); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    ASSERT_TRUE(fs::exists(checkpoint)) << "no checkpoint within 60 s";
+    if (!fs::exists(checkpoint)) {
+        kill(pid, SIGKILL);  // not left running after the test
+        waitpid(pid, nullptr, 0);
+        FAIL() << "no checkpoint within 60 s";
+    }
     kill(pid, SIGINT);
     int status = 0;
     waitpid(pid, &status, 0);

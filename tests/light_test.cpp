@@ -15,29 +15,38 @@
 namespace kettle {
 namespace {
 
-dev::float4 f4(glm::vec3 v, float w = 0.0f) { return {v.x, v.y, v.z, w}; }
-
-// The scene's light data on the device, as the renderer uploads it.
+// The scene on the device, as the renderer uploads it: the test kernels take the render
+// kernel's scene parameters (params, then the scene buffers) first.
 struct LightRig {
     Scene scene;
     SceneArrays arrays;
     dev::RenderParams params;
-    ocl::Buffer paramBuf, lights, cdf, texels, dist;
+    ocl::Buffer paramBuf;
+    SceneBuffers buffers;
 
-    explicit LightRig(Scene s) : scene(std::move(s)), arrays(flattenScene(scene)), params(makeRenderParams(scene, arrays)) {
-        ocl::Context& ctx = test::deviceContext();
-        paramBuf = ocl::Buffer(ctx, sizeof(params), &params);
-        lights = ocl::Buffer::fromVector(ctx, arrays.lights);
-        cdf = ocl::Buffer::fromVector(ctx, arrays.lightCdf);
-        texels = ocl::Buffer::fromVector(ctx, arrays.environment.texels);
-        dist = ocl::Buffer::fromVector(ctx, arrays.environment.distribution);
+    explicit LightRig(Scene s)
+        : scene(std::move(s)), arrays(flattenScene(scene)), params(makeRenderParams(scene, arrays)),
+          paramBuf(test::deviceContext(), sizeof(params), &params), buffers(test::deviceContext(), arrays) {}
+
+    // Sets params and the scene buffers; returns the index of the next argument.
+    cl_uint setSceneArgs(ocl::Kernel& k) const {
+        cl_uint arg = 0;
+        k.arg(arg++, paramBuf);
+        buffers.setArgs(k, arg);
+        return arg;
     }
 
     std::vector<dev::float4> sample(uint32_t light, glm::vec3 p, uint32_t n, uint32_t seed = 3) {
         ocl::Context& ctx = test::deviceContext();
         ocl::Buffer out(ctx, 2 * n * sizeof(dev::float4));
-        ctx.kernel("kernels/test_lights.cl", "test_light_sample").arg(0, paramBuf).arg(1, lights).arg(2, cdf)
-            .arg(3, texels).arg(4, dist).arg(5, light).arg(6, f4(p)).arg(7, seed).arg(8, out).arg(9, n).run(n);
+        ocl::Kernel k = ctx.kernel("kernels/test_lights.cl", "test_light_sample");
+        cl_uint arg = setSceneArgs(k);
+        k.arg(arg++, light);
+        k.arg(arg++, f4(p));
+        k.arg(arg++, seed);
+        k.arg(arg++, out);
+        k.arg(arg++, n);
+        k.run(n);
         return out.readVector<dev::float4>(2 * n);
     }
 
@@ -45,8 +54,14 @@ struct LightRig {
         ocl::Context& ctx = test::deviceContext();
         ocl::Buffer db = ocl::Buffer::fromVector(ctx, dirs), out(ctx, dirs.size() * sizeof(dev::float4));
         uint32_t n = (uint32_t)dirs.size();
-        ctx.kernel("kernels/test_lights.cl", "test_light_pdf").arg(0, paramBuf).arg(1, lights).arg(2, cdf)
-            .arg(3, texels).arg(4, dist).arg(5, light).arg(6, f4(p)).arg(7, db).arg(8, out).arg(9, n).run(n);
+        ocl::Kernel k = ctx.kernel("kernels/test_lights.cl", "test_light_pdf");
+        cl_uint arg = setSceneArgs(k);
+        k.arg(arg++, light);
+        k.arg(arg++, f4(p));
+        k.arg(arg++, db);
+        k.arg(arg++, out);
+        k.arg(arg++, n);
+        k.run(n);
         return out.readVector<dev::float4>(n);
     }
 };

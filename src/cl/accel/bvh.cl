@@ -8,8 +8,6 @@
 #include "shared/types.h"
 #include "accel/triangle.cl"
 
-// Holds 3 entries per level: the host keeps the tree depth within BVH_MAX_DEPTH.
-#define BVH_STACK_SIZE 128
 
 typedef struct {
     float t;
@@ -22,7 +20,7 @@ typedef struct {
 // grazes. (lo - org) * inv_dir, not lo * inv_dir - org * inv_dir: the latter saves a subtraction
 // but rounds the two planes of a flat box differently and culled rays crossing it (measured in
 // Bvh.ClosestAndAnyHitMatchBruteForce). fmin/fmax drop the NaN of a 0 * inf.
-inline int4 bvh_node_entry(__global const BvhNode* n, float3 org, float3 inv_dir, float tmin,
+static inline int4 bvh_node_entry(__global const BvhNode* n, float3 org, float3 inv_dir, float tmin,
                            float tmax, float4* entry) {
     float4 t0x = (n->lo_x - org.x) * inv_dir.x, t1x = (n->hi_x - org.x) * inv_dir.x;
     float4 t0y = (n->lo_y - org.y) * inv_dir.y, t1y = (n->hi_y - org.y) * inv_dir.y;
@@ -37,13 +35,13 @@ inline int4 bvh_node_entry(__global const BvhNode* n, float3 org, float3 inv_dir
 // 1/d with zero components replaced by a huge finite value of the same sign: a ray lying exactly
 // in a box face (o == lo, d == 0) then gets slab distances 0 and +huge instead of 0 * inf = NaN,
 // which would cull the box (found by the vertex-aimed rays of Bvh.ClosestAndAnyHitMatchBruteForce).
-inline float3 bvh_safe_inverse(float3 d) {
+static inline float3 bvh_safe_inverse(float3 d) {
     float3 tiny = copysign((float3)(1e-30f), d);
     float3 safe = select(d, tiny, isequal(d, (float3)(0.0f)));
     return (float3)(1.0f) / safe;
 }
 
-inline bool bvh_leaf_intersect(__global const Triangle* tris, const RayShear* shear, int first,
+static inline bool bvh_leaf_intersect(__global const Triangle* tris, const RayShear* shear, int first,
                                int count, float tmin, Hit* hit) {
     bool found = false;
     for (int i = first; i < first + count; ++i) {
@@ -57,7 +55,7 @@ inline bool bvh_leaf_intersect(__global const Triangle* tris, const RayShear* sh
 }
 
 // any_hit: stop at the first hit in [tmin, tmax) (shadow rays).
-inline Hit bvh_traverse(__global const BvhNode* nodes, __global const Triangle* tris, float3 org,
+static inline Hit bvh_traverse(__global const BvhNode* nodes, __global const Triangle* tris, float3 org,
                         float3 dir, float tmin, float tmax, bool any_hit) {
     Hit hit;
     hit.t = tmax;
@@ -89,7 +87,9 @@ inline Hit bvh_traverse(__global const BvhNode* nodes, __global const Triangle* 
         float4 t = select((float4)(INFINITY), entry, inner);
         int next = -1;
         float next_t = INFINITY;
-        // Push the farther ones (farthest first, so they pop nearest first).
+        // Push the farther ones (farthest first, so they pop nearest first). The stack holds
+        // BVH_STACK_SIZE = (BVH_WIDTH - 1) * BVH_MAX_DEPTH entries and the host builds no deeper
+        // tree (shared/types.h): the bounds checks below are a guard that cannot trigger.
         for (int k = 0; k < BVH_WIDTH; ++k) {
             float tk = k == 0 ? t.x : (k == 1 ? t.y : (k == 2 ? t.z : t.w));
             if (tk == INFINITY) continue;

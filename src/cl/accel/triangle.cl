@@ -6,6 +6,9 @@
 
 #include "shared/types.h"
 
+// File scope, where OpenCL C allows it (inside a function body its effect is unspecified).
+#pragma OPENCL FP_CONTRACT OFF
+
 // Per-ray shear, computed once per ray: the axis kz where |d| is largest becomes z, and
 // permute() moves a vector's (kx, ky, kz) components into (x, y, z) with two vector selects.
 // Woop et al. also swap kx and ky when d[kz] < 0 to keep the winding; with two-sided tests
@@ -16,11 +19,11 @@ typedef struct {
     int kz;
 } RayShear;
 
-inline float3 ray_shear_permute(int kz, float3 v) {
+static inline float3 ray_shear_permute(int kz, float3 v) {
     return kz == 0 ? v.yzx : (kz == 1 ? v.zxy : v);
 }
 
-inline RayShear ray_shear_make(float3 o, float3 d) {
+static inline RayShear ray_shear_make(float3 o, float3 d) {
     float3 ad = fabs(d);
     RayShear s;
     s.kz = (ad.x > ad.y) ? ((ad.x > ad.z) ? 0 : 2) : ((ad.y > ad.z) ? 1 : 2);
@@ -31,20 +34,25 @@ inline RayShear ray_shear_make(float3 o, float3 d) {
 }
 
 // Intersects [tmin, *tmax). On a hit, shrinks *tmax and returns barycentrics of v1, v2.
-inline bool triangle_intersect(const RayShear* s, float tmin, float* tmax, float3 p0, float3 p1,
+static inline bool triangle_intersect(const RayShear* s, float tmin, float* tmax, float3 p0, float3 p1,
                                float3 p2, float* out_b1, float* out_b2) {
-#pragma OPENCL FP_CONTRACT OFF
     // No fused multiply-add here: the edge functions must be exact negatives of each other for
-    // the two triangles that share an edge, and the sheared vertices the same for both.
+    // the two triangles that share an edge, and the sheared vertices the same for both. Every
+    // product is its own statement: C99 (and so OpenCL C) contracts a * b - c into an fma only
+    // within one expression, so this holds whether or not a compiler honours FP_CONTRACT.
     float3 a = ray_shear_permute(s->kz, p0 - s->origin);
     float3 b = ray_shear_permute(s->kz, p1 - s->origin);
     float3 c = ray_shear_permute(s->kz, p2 - s->origin);
-    float ax = a.x - s->shear.x * a.z, ay = a.y - s->shear.y * a.z;
-    float bx = b.x - s->shear.x * b.z, by = b.y - s->shear.y * b.z;
-    float cx = c.x - s->shear.x * c.z, cy = c.y - s->shear.y * c.z;
-    float u = cx * by - cy * bx;
-    float v = ax * cy - ay * cx;
-    float w = bx * ay - by * ax;
+    float sxa = s->shear.x * a.z, sya = s->shear.y * a.z;
+    float sxb = s->shear.x * b.z, syb = s->shear.y * b.z;
+    float sxc = s->shear.x * c.z, syc = s->shear.y * c.z;
+    float ax = a.x - sxa, ay = a.y - sya;
+    float bx = b.x - sxb, by = b.y - syb;
+    float cx = c.x - sxc, cy = c.y - syc;
+    float u0 = cx * by, u1 = cy * bx;
+    float v0 = ax * cy, v1 = ay * cx;
+    float w0 = bx * ay, w1 = by * ax;
+    float u = u0 - u1, v = v0 - v1, w = w0 - w1;
 #ifdef KETTLE_HAS_FP64
     if (u == 0.0f || v == 0.0f || w == 0.0f) {
         // The edge passes (nearly) through the ray: decide in double, as the paper prescribes.

@@ -30,25 +30,25 @@ typedef struct {
 } BsdfSample;
 
 // Relative IOR of a transmission from wo's side; a non-physical eta (<= 0, NaN) passes through.
-inline float dielectric_oriented_eta(const Material* m, bool entering) {
+static inline float dielectric_oriented_eta(const Material* m, bool entering) {
     float eta = m->eta.x;
     if (!(eta > 0.0f) || !isfinite(eta)) return 1.0f;
     return entering ? eta : 1.0f / eta;
 }
 
-inline bool bsdf_is_delta(const Material* m) {
+static inline bool bsdf_is_delta(const Material* m) {
     if (m->type == MATERIAL_INTERFACE) return true;
     if (m->type == MATERIAL_DIELECTRIC)
         return dielectric_is_delta(dielectric_oriented_eta(m, true), m->alpha_x, m->alpha_y);
     return m->type == MATERIAL_CONDUCTOR && ggx_is_smooth(m->alpha_x, m->alpha_y);
 }
 
-inline float3 sample_cosine_hemisphere(float2 u) {
+static inline float3 sample_cosine_hemisphere(float2 u) {
     float r = sqrt(u.x), phi = 2.0f * PI_F * u.y;
     return (float3)(r * cos(phi), r * sin(phi), safe_sqrt(1.0f - u.x));
 }
 
-inline float3 bsdf_eval(const Material* m, float3 wo, float3 wi, bool entering, float* pdf) {
+static inline float3 bsdf_eval(const Material* m, float3 wo, float3 wi, bool entering, float* pdf) {
     *pdf = 0.0f;
     if (!(wo.z > 0.0f)) return (float3)(0.0f);
     if (m->type == MATERIAL_INTERFACE) return (float3)(0.0f);
@@ -74,7 +74,7 @@ inline float3 bsdf_eval(const Material* m, float3 wo, float3 wi, bool entering, 
     return f * (d * ggx_g(wo, wi, ax, ay) / (4.0f * wo.z * wi.z));
 }
 
-inline bool bsdf_sample(const Material* m, float3 wo, bool entering, float uc, float2 u, BsdfSample* s) {
+static inline bool bsdf_sample(const Material* m, float3 wo, bool entering, float uc, float2 u, BsdfSample* s) {
     if (!(wo.z > 0.0f)) return false;
     s->eta = 1.0f;
     s->is_transmission = false;

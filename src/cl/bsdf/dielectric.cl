@@ -10,12 +10,12 @@
 #include "bsdf/fresnel.cl"
 
 // eta = 1 has no refraction (no generalized half vector either): it is a delta pass-through.
-inline bool dielectric_is_delta(float eta, float ax, float ay) {
+static inline bool dielectric_is_delta(float eta, float ax, float ay) {
     return eta == 1.0f || ggx_is_smooth(ax, ay);
 }
 
 // f(wo, wi) and the pdf dielectric_sample_rough would have had; 0 for a backfacing microfacet.
-inline float dielectric_eval_rough(float3 wo, float3 wi, float eta, float ax, float ay, float* pdf) {
+static inline float dielectric_eval_rough(float3 wo, float3 wi, float eta, float ax, float ay, float* pdf) {
     *pdf = 0.0f;
     if (!(wo.z > 0.0f) || wi.z == 0.0f) return 0.0f;
     bool reflect = wi.z > 0.0f;
@@ -49,12 +49,12 @@ inline float dielectric_eval_rough(float3 wo, float3 wi, float eta, float ax, fl
 }
 
 // Refraction of wo through the plane with normal n (cos_o = wo.n > 0, cos_t from Fresnel).
-inline float3 dielectric_refract(float3 wo, float3 n, float cos_o, float cos_t, float eta) {
+static inline float3 dielectric_refract(float3 wo, float3 n, float cos_o, float cos_t, float eta) {
     return -wo / eta + (cos_o / eta - cos_t) * n;
 }
 
 // Smooth: reflect with probability F, refract with 1 - F (delta lobes: pdf = that probability).
-inline void dielectric_sample_smooth(float3 wo, float eta, float uc, float3* wi, float* pdf, float* weight,
+static inline void dielectric_sample_smooth(float3 wo, float eta, float uc, float3* wi, float* pdf, float* weight,
                                      bool* transmission) {
     float cos_t;
     float r = fresnel_dielectric_cos_t(wo.z, eta, &cos_t);
@@ -73,7 +73,7 @@ inline void dielectric_sample_smooth(float3 wo, float eta, float uc, float3* wi,
 
 // Rough: sample a visible microfacet normal, then reflect (probability F at that normal) or
 // refract. Returns false where the sample leaves the lobe's valid hemisphere.
-inline bool dielectric_sample_rough(float3 wo, float eta, float ax, float ay, float uc, float2 u, float3* wi_out,
+static inline bool dielectric_sample_rough(float3 wo, float eta, float ax, float ay, float uc, float2 u, float3* wi_out,
                                     float* pdf, float* weight, bool* transmission) {
     float3 wm = ggx_sample_visible_normal(wo, u, ax, ay);
     float cos_om = dot(wo, wm);

@@ -6,16 +6,16 @@
 #include "common/math.cl"
 
 // Complex numbers as float2 (re, im).
-inline float2 c_mul(float2 a, float2 b) { return (float2)(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x); }
-inline float2 c_div(float2 a, float2 b) {
+static inline float2 c_mul(float2 a, float2 b) { return (float2)(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x); }
+static inline float2 c_div(float2 a, float2 b) {
     float s = 1.0f / (b.x * b.x + b.y * b.y);
     return (float2)((a.x * b.x + a.y * b.y) * s, (a.y * b.x - a.x * b.y) * s);
 }
-inline float c_norm(float2 a) { return a.x * a.x + a.y * a.y; }
+static inline float c_norm(float2 a) { return a.x * a.x + a.y * a.y; }
 // Principal square root without trigonometry (atan2/cos/sin made the conductor Fresnel ~10x
 // slower on PoCL): sqrt((|z| + x) / 2) for the larger part, the other from y = 2 re im, so
 // neither part suffers the cancellation in |z| - |x|.
-inline float2 c_sqrt(float2 z) {
+static inline float2 c_sqrt(float2 z) {
     float r = sqrt(c_norm(z));
     if (r == 0.0f) return (float2)(0.0f, 0.0f);
     if (z.x >= 0.0f) {
@@ -26,7 +26,7 @@ inline float2 c_sqrt(float2 z) {
     return (float2)(0.5f * z.y / im, im);
 }
 
-inline float fresnel_complex_1(float cos_i, float eta, float k) {
+static inline float fresnel_complex_1(float cos_i, float eta, float k) {
     cos_i = clamp(cos_i, 0.0f, 1.0f);
     if (cos_i == 0.0f) return 1.0f;  // grazing: total reflection (and no 0/0 below)
     float2 e = (float2)(eta, k);
@@ -41,14 +41,14 @@ inline float fresnel_complex_1(float cos_i, float eta, float k) {
     return 0.5f * (c_norm(r_parl) + c_norm(r_perp));
 }
 
-inline float3 fresnel_conductor(float cos_i, float3 eta, float3 k) {
+static inline float3 fresnel_conductor(float cos_i, float3 eta, float3 k) {
     return (float3)(fresnel_complex_1(cos_i, eta.x, k.x), fresnel_complex_1(cos_i, eta.y, k.y),
                     fresnel_complex_1(cos_i, eta.z, k.z));
 }
 
 // Dielectric: cos_i >= 0 on the incident side, eta = n_transmitted / n_incident. Exact for real
 // eta; 1 under total internal reflection. *cos_t receives the refracted cosine (0 under TIR).
-inline float fresnel_dielectric_cos_t(float cos_i, float eta, float* cos_t) {
+static inline float fresnel_dielectric_cos_t(float cos_i, float eta, float* cos_t) {
     cos_i = clamp(cos_i, 0.0f, 1.0f);
     float sin2_t = (1.0f - cos_i * cos_i) / (eta * eta);  // Snell
     *cos_t = 0.0f;
@@ -60,7 +60,7 @@ inline float fresnel_dielectric_cos_t(float cos_i, float eta, float* cos_t) {
     return 0.5f * (r_parl * r_parl + r_perp * r_perp);
 }
 
-inline float fresnel_dielectric(float cos_i, float eta) {
+static inline float fresnel_dielectric(float cos_i, float eta) {
     float cos_t;
     return fresnel_dielectric_cos_t(cos_i, eta, &cos_t);
 }
@@ -69,7 +69,7 @@ inline float fresnel_dielectric(float cos_i, float eta) {
 // 1 - sin^2 cancellation near the critical angle, no 1 - F cancellation near grazing, and
 // unchanged by swapping the sides (cos_i <-> cos_t, eta -> 1 / eta), so a BTDF built on it is
 // reciprocal to rounding. From 1 - r^2 = 4 eta cos_i cos_t / (...)^2 for each polarisation.
-inline float fresnel_dielectric_transmittance(float cos_i, float cos_t, float eta) {
+static inline float fresnel_dielectric_transmittance(float cos_i, float cos_t, float eta) {
     float a = eta * cos_i + cos_t, b = cos_i + eta * cos_t;
     if (!(a > 0.0f && b > 0.0f)) return 0.0f;
     return 2.0f * eta * cos_i * cos_t * (1.0f / (a * a) + 1.0f / (b * b));

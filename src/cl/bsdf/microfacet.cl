@@ -8,9 +8,9 @@
 // Below this alpha the surface is treated as a perfect mirror (pbrt-v4 uses the same 1e-3).
 #define GGX_SMOOTH_ALPHA 1e-3f
 
-inline bool ggx_is_smooth(float ax, float ay) { return fmax(ax, ay) < GGX_SMOOTH_ALPHA; }
+static inline bool ggx_is_smooth(float ax, float ay) { return fmax(ax, ay) < GGX_SMOOTH_ALPHA; }
 
-inline float ggx_d(float3 wm, float ax, float ay) {
+static inline float ggx_d(float3 wm, float ax, float ay) {
     float cos2 = wm.z * wm.z;
     if (!(cos2 > 0.0f)) return 0.0f;
     // 1 + tan^2 (cos^2 phi / ax^2 + sin^2 phi / ay^2), written without tan or phi
@@ -18,25 +18,25 @@ inline float ggx_d(float3 wm, float ax, float ay) {
     return 1.0f / (PI_F * ax * ay * cos2 * cos2 * sqr(1.0f + e));
 }
 
-inline float ggx_lambda(float3 w, float ax, float ay) {
+static inline float ggx_lambda(float3 w, float ax, float ay) {
     float cos2 = w.z * w.z;
     if (!(cos2 > 0.0f)) return INFINITY;
     float alpha2_tan2 = (sqr(ax * w.x) + sqr(ay * w.y)) / cos2;
     return (sqrt(1.0f + alpha2_tan2) - 1.0f) * 0.5f;
 }
 
-inline float ggx_g1(float3 w, float ax, float ay) { return 1.0f / (1.0f + ggx_lambda(w, ax, ay)); }
+static inline float ggx_g1(float3 w, float ax, float ay) { return 1.0f / (1.0f + ggx_lambda(w, ax, ay)); }
 
-inline float ggx_g(float3 wo, float3 wi, float ax, float ay) {
+static inline float ggx_g(float3 wo, float3 wi, float ax, float ay) {
     return 1.0f / (1.0f + ggx_lambda(wo, ax, ay) + ggx_lambda(wi, ax, ay));
 }
 
 // Density of visible normals seen from wo (wo.z > 0): G1(wo) max(0, wo.wm) D(wm) / wo.z.
-inline float ggx_pdf_visible_normal(float3 wo, float3 wm, float ax, float ay) {
+static inline float ggx_pdf_visible_normal(float3 wo, float3 wm, float ax, float ay) {
     return ggx_g1(wo, ax, ay) * fmax(0.0f, dot(wo, wm)) * ggx_d(wm, ax, ay) / fabs(wo.z);
 }
 
-inline float3 ggx_sample_visible_normal(float3 wo, float2 u, float ax, float ay) {
+static inline float3 ggx_sample_visible_normal(float3 wo, float2 u, float ax, float ay) {
     float3 wh = normalize((float3)(ax * wo.x, ay * wo.y, wo.z));  // stretch to the unit-alpha view
     float3 t1 = wh.z < 0.99999f ? normalize(cross((float3)(0.0f, 0.0f, 1.0f), wh))
                                 : (float3)(1.0f, 0.0f, 0.0f);

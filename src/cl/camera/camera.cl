@@ -20,7 +20,7 @@ typedef struct {
     float cone_spread;  // growth of the width per unit distance (radians)
 } Ray;
 
-inline float2 sample_concentric_disk(float2 u) {
+static inline float2 sample_concentric_disk(float2 u) {
     float2 p = 2.0f * u - 1.0f;
     if (p.x == 0.0f && p.y == 0.0f) return (float2)(0.0f, 0.0f);
     float r, theta;
@@ -30,7 +30,7 @@ inline float2 sample_concentric_disk(float2 u) {
 }
 
 // One camera-space ray through raster position (rx, ry) from lens point `lens`.
-inline void camera_ray_camera_space(__global const RenderParams* p, float rx, float ry,
+static inline void camera_ray_camera_space(__global const RenderParams* p, float rx, float ry,
                                     float2 lens, float3* o, float3* d) {
     float sx = -p->screen_x + 2.0f * p->screen_x * (rx / (float)p->width);
     float sy = p->screen_y - 2.0f * p->screen_y * (ry / (float)p->height);
@@ -45,11 +45,11 @@ inline void camera_ray_camera_space(__global const RenderParams* p, float rx, fl
     *d = normalize(dir);
 }
 
-inline float3 camera_to_world_dir(__global const RenderParams* p, float3 v) {
+static inline float3 camera_to_world_dir(__global const RenderParams* p, float3 v) {
     return p->camera_right.xyz * v.x + p->camera_up.xyz * v.y + p->camera_forward.xyz * v.z;
 }
 
-inline Ray camera_generate_ray(__global const RenderParams* p, float rx, float ry, float2 u_lens) {
+static inline Ray camera_generate_ray(__global const RenderParams* p, float rx, float ry, float2 u_lens) {
     float2 lens = p->lens_radius * sample_concentric_disk(u_lens);
     float3 o, d, ox, dx, oy, dy;
     camera_ray_camera_space(p, rx, ry, lens, &o, &d);

@@ -6,18 +6,18 @@
 #define INV_PI_F 0.31830988618379067154f
 #define INV_4PI_F 0.07957747154594766788f
 
-inline float luminance(float3 c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
-inline float max_component(float3 c) { return fmax(c.x, fmax(c.y, c.z)); }
-inline float sqr(float x) { return x * x; }
-inline float safe_sqrt(float x) { return sqrt(fmax(x, 0.0f)); }
-inline bool all_finite3(float3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }
+static inline float luminance(float3 c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
+static inline float max_component(float3 c) { return fmax(c.x, fmax(c.y, c.z)); }
+static inline float sqr(float x) { return x * x; }
+static inline float safe_sqrt(float x) { return sqrt(fmax(x, 0.0f)); }
+static inline bool all_finite3(float3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }
 
 // Orthonormal frame around a unit normal (Duff et al. 2017, branchless).
 typedef struct {
     float3 t, b, n;
 } Frame;
 
-inline Frame frame_from_normal(float3 n) {
+static inline Frame frame_from_normal(float3 n) {
     float sign = n.z >= 0.0f ? 1.0f : -1.0f;
     float a = -1.0f / (sign + n.z);
     float b = n.x * n.y * a;
@@ -30,7 +30,7 @@ inline Frame frame_from_normal(float3 n) {
 
 // Frame whose first axis follows `tangent` projected onto the plane of `n` (the dp/du axis that
 // anisotropic roughness and normal maps are defined along); falls back when it is degenerate.
-inline Frame frame_from_normal_tangent(float3 n, float3 tangent) {
+static inline Frame frame_from_normal_tangent(float3 n, float3 tangent) {
     float3 t = tangent - n * dot(n, tangent);
     float len2 = dot(t, t);
     if (!(len2 > 1e-12f)) return frame_from_normal(n);
@@ -41,12 +41,12 @@ inline Frame frame_from_normal_tangent(float3 n, float3 tangent) {
     return f;
 }
 
-inline float3 frame_to_local(Frame f, float3 v) { return (float3)(dot(v, f.t), dot(v, f.b), dot(v, f.n)); }
-inline float3 frame_to_world(Frame f, float3 v) { return f.t * v.x + f.b * v.y + f.n * v.z; }
+static inline float3 frame_to_local(Frame f, float3 v) { return (float3)(dot(v, f.t), dot(v, f.b), dot(v, f.n)); }
+static inline float3 frame_to_world(Frame f, float3 v) { return f.t * v.x + f.b * v.y + f.n * v.z; }
 
 // a^2 / (a^2 + b^2), written as 1 / (1 + (b/a)^2) so pdfs beyond 1e19 (tiny emitters seen at
 // grazing angles) do not overflow to inf / inf.
-inline float power_heuristic(float pdf_a, float pdf_b) {
+static inline float power_heuristic(float pdf_a, float pdf_b) {
     if (!(pdf_a > 0.0f)) return 0.0f;
     if (!(pdf_b > 0.0f)) return 1.0f;
     if (isinf(pdf_a)) return isinf(pdf_b) ? 0.5f : 1.0f;

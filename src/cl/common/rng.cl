@@ -4,17 +4,17 @@
 #ifndef KETTLE_COMMON_RNG_CL
 #define KETTLE_COMMON_RNG_CL
 
-// Dimensions reserved per bounce; bounce b draws dimensions [b * RNG_DIMS_PER_BOUNCE, ...).
-#define RNG_DIMS_PER_BOUNCE 16u
-// Dimensions before bounce 0 (pixel filter, lens).
+// Dimensions before bounce 0 (pixel filter, lens), then RNG_DIMS_PER_BOUNCE per bounce: bounce b
+// draws dimensions [RNG_CAMERA_DIMS + b * RNG_DIMS_PER_BOUNCE, ...).
 #define RNG_CAMERA_DIMS 4u
+#define RNG_DIMS_PER_BOUNCE 16u
 
 typedef struct {
     uint pixel, sample, seed, dim;
 } Rng;
 
 // pcg4d, Jarzynski & Olano 2020, "Hash Functions for GPU Rendering" (JCGT 9(3)).
-inline uint4 rng_pcg4d(uint4 v) {
+static inline uint4 rng_pcg4d(uint4 v) {
     v = v * 1664525u + 1013904223u;
     v.x += v.y * v.w; v.y += v.z * v.x; v.z += v.x * v.y; v.w += v.y * v.z;
     v ^= v >> 16u;
@@ -22,22 +22,22 @@ inline uint4 rng_pcg4d(uint4 v) {
     return v;
 }
 
-inline Rng rng_make(uint pixel, uint sample, uint seed) {
+static inline Rng rng_make(uint pixel, uint sample, uint seed) {
     Rng r;
     r.pixel = pixel; r.sample = sample; r.seed = seed; r.dim = 0u;
     return r;
 }
 
-inline void rng_start_bounce(Rng* r, uint bounce) { r->dim = RNG_CAMERA_DIMS + bounce * RNG_DIMS_PER_BOUNCE; }
+static inline void rng_start_bounce(Rng* r, uint bounce) { r->dim = RNG_CAMERA_DIMS + bounce * RNG_DIMS_PER_BOUNCE; }
 
 // Uniform in [0, 1): the top 24 bits, so the value is exact in float and never 1.
-inline float rng_next(Rng* r) {
+static inline float rng_next(Rng* r) {
     uint4 h = rng_pcg4d((uint4)(r->pixel, r->sample, r->dim, r->seed));
     r->dim += 1u;
     return (float)(h.x >> 8) * 0x1.0p-24f;
 }
 
-inline float2 rng_next2(Rng* r) {
+static inline float2 rng_next2(Rng* r) {
     float a = rng_next(r);
     float b = rng_next(r);
     return (float2)(a, b);

@@ -21,7 +21,7 @@ typedef struct {
 } SurfaceHit;
 
 // Position, normals and uv of hit `h` (triangle in BVH order).
-inline SurfaceHit surface_from_hit(__global const Triangle* tris, __global const TriangleInfo* infos,
+static inline SurfaceHit surface_from_hit(__global const Triangle* tris, __global const TriangleInfo* infos,
                                    __global const Vertex* verts, Hit h, const Ray* ray) {
     Triangle tri = tris[h.prim];
     TriangleInfo info = infos[h.prim];
@@ -100,7 +100,7 @@ inline SurfaceHit surface_from_hit(__global const Triangle* tris, __global const
 
 // Ray origin just off the surface on the side of `dir`: an offset along the geometric normal
 // scaled with the magnitude of the position, so it stays above float rounding far from the origin.
-inline float3 surface_offset_origin(float3 p, float3 ng, float3 dir) {
+static inline float3 surface_offset_origin(float3 p, float3 ng, float3 dir) {
     float3 ap = fabs(p);
     float scale = 1e-4f * fmax(1.0f, fmax(ap.x, fmax(ap.y, ap.z)));
     float3 offset = ng * scale;

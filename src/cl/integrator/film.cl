@@ -7,13 +7,13 @@
 #include "shared/types.h"
 #include "common/math.cl"
 
-inline float filter_gaussian_1d(float x, float radius, float sigma) {
+static inline float filter_gaussian_1d(float x, float radius, float sigma) {
     float inv = 1.0f / (2.0f * sigma * sigma);
     return fmax(0.0f, exp(-x * x * inv) - exp(-radius * radius * inv));
 }
 
 // Piecewise-constant inverse cdf over [-radius, radius]; returns the offset and its weight f/pdf.
-inline float filter_sample_tabulated(__global const float* cdf, float integral, float radius,
+static inline float filter_sample_tabulated(__global const float* cdf, float integral, float radius,
                                      float sigma, float u, float* weight) {
     int lo = 0, hi = FILTER_TABLE_SIZE;  // find the bin with cdf[lo] <= u < cdf[lo + 1]
     while (hi - lo > 1) {
@@ -30,7 +30,7 @@ inline float filter_sample_tabulated(__global const float* cdf, float integral, 
 }
 
 // Offset from the pixel centre and the sample's filter weight.
-inline float2 film_sample_filter(__global const RenderParams* p, float2 u, float* weight) {
+static inline float2 film_sample_filter(__global const RenderParams* p, float2 u, float* weight) {
     if (p->filter_type == FILTER_BOX) {
         *weight = 1.0f;
         return (float2)((2.0f * u.x - 1.0f) * p->filter_radius_x, (2.0f * u.y - 1.0f) * p->filter_radius_y);

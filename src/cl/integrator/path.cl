@@ -7,6 +7,7 @@
 #define KETTLE_INTEGRATOR_PATH_CL
 
 #include "shared/types.h"
+#include "shared/scene_buffers.h"
 #include "common/math.cl"
 #include "common/rng.cl"
 #include "accel/bvh.cl"
@@ -20,22 +21,18 @@
 // they do not count as depth; the cap keeps a ray between stacked interfaces from looping).
 #define PATH_MAX_PASS_THROUGH 64u
 
+// The scene as the integrator sees it: the params, the buffers of shared/scene_buffers.h that
+// are not lights, and the lights gathered into a LightSet.
 typedef struct {
     __global const RenderParams* params;
-    __global const BvhNode* nodes;
-    __global const Triangle* tris;
-    __global const TriangleInfo* infos;
-    __global const Vertex* verts;
-    __global const Material* materials;
-    __global const int* tri_light;  // BVH order: the triangle's light, or -1
-    __global const TextureInfo* textures;
-    __global const float4* texels;
+#define KETTLE_SCENE_VIEW_FIELD(type, name, arrays, group) KETTLE_SCENE_IN_VIEW_##group(__global const type* name;)
+    KETTLE_SCENE_BUFFERS(KETTLE_SCENE_VIEW_FIELD)  // nodes, tris, infos, ..., textures, texels
+#undef KETTLE_SCENE_VIEW_FIELD
     LightSet lights;
 } SceneView;
 
-inline LightSet light_set_make(__global const RenderParams* p, __global const Light* lights,
-                               __global const float* light_cdf, __global const float4* env_texels,
-                               __global const float* env_dist) {
+// The LIGHTS group of shared/scene_buffers.h, by name, and the light parameters of `p`.
+static inline LightSet light_set_make(__global const RenderParams* p KETTLE_SCENE_LIGHT_PARAMS) {
     LightSet ls;
     ls.lights = lights;
     ls.cdf = light_cdf;
@@ -54,8 +51,20 @@ inline LightSet light_set_make(__global const RenderParams* p, __global const Li
     return ls;
 }
 
+// A kernel's scene parameters (params KETTLE_SCENE_BUFFER_PARAMS) as a SceneView: each field
+// from the parameter of its name.
+static inline SceneView scene_view_make(__global const RenderParams* params KETTLE_SCENE_BUFFER_PARAMS) {
+    SceneView sv;
+    sv.params = params;
+#define KETTLE_SCENE_VIEW_SET(type, name, arrays, group) KETTLE_SCENE_IN_VIEW_##group(sv.name = name;)
+    KETTLE_SCENE_BUFFERS(KETTLE_SCENE_VIEW_SET)
+#undef KETTLE_SCENE_VIEW_SET
+    sv.lights = light_set_make(params KETTLE_SCENE_LIGHT_ARGS);
+    return sv;
+}
+
 // MIS weight of a light reached by BSDF sampling (pdfs in solid angle, light's with selection).
-inline float path_bsdf_hit_weight(uint mis_mode, bool prev_delta, float bsdf_pdf, float light_pdf) {
+static inline float path_bsdf_hit_weight(uint mis_mode, bool prev_delta, float bsdf_pdf, float light_pdf) {
     if (prev_delta || mis_mode == MIS_BSDF_ONLY) return 1.0f;
     if (mis_mode == MIS_LIGHT_ONLY) return 0.0f;
     return power_heuristic(bsdf_pdf, light_pdf);
@@ -64,7 +73,7 @@ inline float path_bsdf_hit_weight(uint mis_mode, bool prev_delta, float bsdf_pdf
 // Shadow rays pass through interface surfaces (media boundaries that do not scatter). Any hit
 // first; only when that hit is an interface, step through the hits nearest first (at most
 // PATH_MAX_PASS_THROUGH of them) to see whether anything opaque lies before the light.
-inline bool scene_occluded(const SceneView* sc, float3 o, float3 d, float dist, uint* rays) {
+static inline bool scene_occluded(const SceneView* sc, float3 o, float3 d, float dist, uint* rays) {
     float tmax = isfinite(dist) ? dist * (1.0f - 1e-4f) : INFINITY;
     *rays += 1u;
     Hit h = bvh_traverse(sc->nodes, sc->tris, o, d, 0.0f, tmax, true);
@@ -82,7 +91,7 @@ inline bool scene_occluded(const SceneView* sc, float3 o, float3 d, float dist, 
 }
 
 // *rays counts every ray traced (closest hit and shadow), for the rays/s figure.
-inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
+static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* rays) {
     __global const RenderParams* prm = sc->params;
     float3 L = (float3)(0.0f);
     float3 beta = (float3)(1.0f);

@@ -4,10 +4,11 @@
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #endif
 #include "shared/types.h"
+#include "common/kernel.h"
 #include "integrator/path.cl"
 
 // The record both probes write: (p, hit ? 1 : 0), (dpdx, 0), (dpdy, 0), (duvdx, duvdy).
-inline void probe_write(__global float4* o, const Hit* h, const SurfaceHit* s) {
+static inline void probe_write(__global float4* o, const Hit* h, const SurfaceHit* s) {
     if (h->prim == ~0u) {
         o[0] = o[1] = o[2] = o[3] = (float4)(0.0f);
         return;
@@ -19,7 +20,7 @@ inline void probe_write(__global float4* o, const Hit* h, const SurfaceHit* s) {
 }
 
 // out[pixel * 4 ...]: the record of the pixel's centre camera ray.
-__kernel void probe_primary_hits(__global const RenderParams* params, __global const BvhNode* nodes,
+KETTLE_KERNEL void probe_primary_hits(__global const RenderParams* params, __global const BvhNode* nodes,
                                  __global const Triangle* tris, __global const TriangleInfo* infos,
                                  __global const Vertex* verts, __global float4* out) {
     uint pixel = get_global_id(0);
@@ -34,7 +35,7 @@ __kernel void probe_primary_hits(__global const RenderParams* params, __global c
 
 // One ray without differentials, with a ray cone (width at o, spread): the footprint its hit gets
 // past the first bounce. out = (p, hit), (dp/dx, 0), (dp/dy, 0), (duv/dx, duv/dy).
-__kernel void probe_cone_hit(__global const BvhNode* nodes, __global const Triangle* tris,
+KETTLE_KERNEL void probe_cone_hit(__global const BvhNode* nodes, __global const Triangle* tris,
                              __global const TriangleInfo* infos, __global const Vertex* verts,
                              float4 origin, float4 direction, float width, float spread, __global float4* out) {
     if (get_global_id(0) != 0) return;

@@ -4,27 +4,22 @@
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #endif
 #include "shared/types.h"
+#include "shared/scene_buffers.h"
 #include "integrator/path.cl"
 #include "integrator/film.cl"
 
+// The scene buffers are those of shared/scene_buffers.h, in its order; the film buffers follow.
 // accum[pixel]    = (sum w L.rgb, sum w)
 // accum_sq[pixel] = (M2 of w L.rgb, sample count): Welford's running sum of squared deviations,
 //                   which keeps the variance of low-variance pixels from cancelling to noise
 // counters[0]: samples whose radiance was NaN or Inf (dropped, reported by the host)
 // counters[1]: rays traced
-__kernel void render_megakernel(__global const RenderParams* params, __global const BvhNode* nodes,
-                                __global const Triangle* tris, __global const TriangleInfo* infos,
-                                __global const Vertex* verts, __global const Material* materials,
-                                __global const int* tri_light, __global const Light* lights,
-                                __global const float* light_cdf, __global const float4* env_texels,
-                                __global const float* env_dist, __global const TextureInfo* textures,
-                                __global const float4* texels, __global float4* accum,
-                                __global float4* accum_sq, __global uint* counters) {
+__kernel void render_megakernel(__global const RenderParams* params KETTLE_SCENE_BUFFER_PARAMS,
+                                __global float4* accum, __global float4* accum_sq, __global uint* counters) {
     uint pixel = params->pixel_begin + (uint)get_global_id(0);
     if (pixel >= params->pixel_end) return;  // the work-group round-up past this slice
     uint px = pixel % params->width, py = pixel / params->width;
-    SceneView sc = {params, nodes, tris, infos, verts, materials, tri_light, textures, texels,
-                    light_set_make(params, lights, light_cdf, env_texels, env_dist)};
+    SceneView sc = scene_view_make(params KETTLE_SCENE_BUFFER_ARGS);
 
     uint rays = 0u, nonfinite = 0u;
     float4 acc = accum[pixel];

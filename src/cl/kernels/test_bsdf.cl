@@ -5,12 +5,13 @@
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #endif
 #include "shared/types.h"
+#include "common/kernel.h"
 #include "common/rng.cl"
 #include "bsdf/bsdf.cl"
 
 // out[3i] = (wi, pdf), out[3i+1] = (weight, ok ? 1 : 0),
 // out[3i+2] = (eta, is_transmission, is_delta, bsdf_is_delta(m)); one (uc, u) triple per work item.
-__kernel void test_bsdf_sample(__global const Material* material, float4 wo, uint entering, uint seed, __global float4* out,
+KETTLE_KERNEL void test_bsdf_sample(__global const Material* material, float4 wo, uint entering, uint seed, __global float4* out,
                                uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
@@ -29,7 +30,7 @@ __kernel void test_bsdf_sample(__global const Material* material, float4 wo, uin
 }
 
 // dirs[2i] = (wo, entering ? 1 : 0), dirs[2i+1] = wi; out[i] = (f, pdf).
-__kernel void test_bsdf_eval(__global const Material* material, __global const float4* dirs, __global float4* out, uint count) {
+KETTLE_KERNEL void test_bsdf_eval(__global const Material* material, __global const float4* dirs, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
     const Material mat = *material;  // the BSDF takes private materials (textures resolve into them)
@@ -41,7 +42,7 @@ __kernel void test_bsdf_eval(__global const Material* material, __global const f
 }
 
 // One wo for many wi (pdf grids): out[i] = (f(wo, wi[i]), pdf).
-__kernel void test_bsdf_eval_wo(__global const Material* material, float4 wo, uint entering, __global const float4* wi,
+KETTLE_KERNEL void test_bsdf_eval_wo(__global const Material* material, float4 wo, uint entering, __global const float4* wi,
                                 __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
@@ -56,7 +57,7 @@ __kernel void test_bsdf_eval_wo(__global const Material* material, float4 wo, ui
 // Energy counts a transmitted weight times eta^2 (undoing the radiance factor 1 / eta^2).
 // out[2i] = (sum reflected weight, sum transmitted weight, sum transmitted weight * eta^2,
 //            sum energy^2), out[2i+1] = (transmitted count, failed count, 0, 0).
-__kernel void test_bsdf_albedo(__global const Material* material, float4 wo, uint entering, uint seed, uint per_item,
+KETTLE_KERNEL void test_bsdf_albedo(__global const Material* material, float4 wo, uint entering, uint seed, uint per_item,
                                __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;

@@ -4,18 +4,20 @@
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #endif
 #include "shared/types.h"
+#include "shared/scene_buffers.h"
 #include "common/rng.cl"
 #include "accel/triangle.cl"
 #include "integrator/path.cl"
 
+// The scene parameters of these kernels are the render kernel's: params, then the buffers of
+// shared/scene_buffers.h (the lights read only the LIGHTS group).
+
 // Light `index` sampled from point p: out[2i] = (wi, pdf), out[2i+1] = (radiance, ok).
-__kernel void test_light_sample(__global const RenderParams* params, __global const Light* lights,
-                                __global const float* light_cdf, __global const float4* env_texels,
-                                __global const float* env_dist, uint index, float4 p, uint seed,
-                                __global float4* out, uint count) {
+__kernel void test_light_sample(__global const RenderParams* params KETTLE_SCENE_BUFFER_PARAMS, uint index,
+                                float4 p, uint seed, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    LightSet ls = light_set_make(params, lights, light_cdf, env_texels, env_dist);
+    LightSet ls = light_set_make(params KETTLE_SCENE_LIGHT_ARGS);
     Rng rng = rng_make(i, 0u, seed);
     LightSample s;
     float2 ua = rng_next2(&rng);
@@ -28,13 +30,11 @@ __kernel void test_light_sample(__global const RenderParams* params, __global co
 
 // Solid-angle pdf and radiance of light `index` from p toward each direction dirs[i]
 // (triangle: found by intersecting the ray with it; 0 on a miss): out[i] = (radiance, pdf).
-__kernel void test_light_pdf(__global const RenderParams* params, __global const Light* lights,
-                             __global const float* light_cdf, __global const float4* env_texels,
-                             __global const float* env_dist, uint index, float4 p,
-                             __global const float4* dirs, __global float4* out, uint count) {
+__kernel void test_light_pdf(__global const RenderParams* params KETTLE_SCENE_BUFFER_PARAMS, uint index,
+                             float4 p, __global const float4* dirs, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    LightSet ls = light_set_make(params, lights, light_cdf, env_texels, env_dist);
+    LightSet ls = light_set_make(params KETTLE_SCENE_LIGHT_ARGS);
     __global const Light* l = &lights[index];
     float3 w = dirs[i].xyz;
     if (l->type == LIGHT_INFINITE) {

@@ -4,9 +4,10 @@
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #endif
 #include "shared/types.h"
+#include "common/kernel.h"
 #include "accel/bvh.cl"
 
-inline HitRecord to_record(Hit h) {
+static inline HitRecord to_record(Hit h) {
     HitRecord r;
     r.t = h.prim == ~0u ? INFINITY : h.t;
     r.prim = h.prim;
@@ -15,7 +16,7 @@ inline HitRecord to_record(Hit h) {
     return r;
 }
 
-__kernel void trace_closest(__global const BvhNode* nodes, __global const Triangle* tris,
+KETTLE_KERNEL void trace_closest(__global const BvhNode* nodes, __global const Triangle* tris,
                             __global const RayRecord* rays, __global HitRecord* hits, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
@@ -23,7 +24,7 @@ __kernel void trace_closest(__global const BvhNode* nodes, __global const Triang
     hits[i] = to_record(bvh_traverse(nodes, tris, r.origin.xyz, r.direction.xyz, r.origin.w, r.direction.w, false));
 }
 
-__kernel void trace_any(__global const BvhNode* nodes, __global const Triangle* tris,
+KETTLE_KERNEL void trace_any(__global const BvhNode* nodes, __global const Triangle* tris,
                         __global const RayRecord* rays, __global HitRecord* hits, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
@@ -31,7 +32,7 @@ __kernel void trace_any(__global const BvhNode* nodes, __global const Triangle* 
     hits[i] = to_record(bvh_traverse(nodes, tris, r.origin.xyz, r.direction.xyz, r.origin.w, r.direction.w, true));
 }
 
-__kernel void trace_brute_force(__global const Triangle* tris, uint tri_count,
+KETTLE_KERNEL void trace_brute_force(__global const Triangle* tris, uint tri_count,
                                 __global const RayRecord* rays, __global HitRecord* hits, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;

@@ -10,14 +10,15 @@
 
 typedef struct {
     __global const float4* texels;
-    __global const float* dist;  // pdf per texel, alias-table probabilities, alias texels (bits)
+    __global const float* dist;  // pdf per texel, alias-table probabilities, alias texel indices
+                                 // (as exact floats: maps are capped at 2^24 texels)
     uint width, height, mapping;
     float4 light_from_world[3];  // its rows
     float4 world_from_light[3];  // its inverse's columns
 } Environment;
 
 // Unit square -> unit sphere, equal area (pbrt-v4's EqualAreaSquareToSphere convention).
-inline float3 env_equal_area_square_to_sphere(float2 p) {
+static inline float3 env_equal_area_square_to_sphere(float2 p) {
     float u = 2.0f * p.x - 1.0f, v = 2.0f * p.y - 1.0f;
     float up = fabs(u), vp = fabs(v);
     float signed_distance = 1.0f - (up + vp);
@@ -31,7 +32,7 @@ inline float3 env_equal_area_square_to_sphere(float2 p) {
 }
 
 // Its inverse.
-inline float2 env_equal_area_sphere_to_square(float3 d) {
+static inline float2 env_equal_area_sphere_to_square(float3 d) {
     float x = fabs(d.x), y = fabs(d.y), z = fabs(d.z);
     float r = safe_sqrt(1.0f - z);
     float a = fmax(x, y), b = fmin(x, y);
@@ -50,13 +51,13 @@ inline float2 env_equal_area_sphere_to_square(float3 d) {
 }
 
 // Lat-long with +z up: u = phi / 2 pi (phi = atan2(y, x) in [0, 2 pi)), v = theta / pi.
-inline float3 env_latlong_to_sphere(float2 p) {
+static inline float3 env_latlong_to_sphere(float2 p) {
     float phi = 2.0f * PI_F * p.x, theta = PI_F * p.y;
     float st = sin(theta);
     return (float3)(st * cos(phi), st * sin(phi), cos(theta));
 }
 
-inline float2 env_sphere_to_latlong(float3 d) {
+static inline float2 env_sphere_to_latlong(float3 d) {
     float phi = atan2(d.y, d.x);
     if (phi < 0.0f) phi += 2.0f * PI_F;
     // atan2 rather than acos(z): acos loses precision near the poles.
@@ -65,35 +66,41 @@ inline float2 env_sphere_to_latlong(float3 d) {
 
 // The host passes the linear part of the light's transform; normalising keeps a scaled CTM at
 // the LightSource from bending the lookups (pbrt-v4 normalises too).
-inline float3 env_to_light(const Environment* e, float3 w) {
+static inline float3 env_to_light(const Environment* e, float3 w) {
     return normalize((float3)(dot(e->light_from_world[0].xyz, w), dot(e->light_from_world[1].xyz, w),
                               dot(e->light_from_world[2].xyz, w)));
 }
 
-inline float3 env_to_world(const Environment* e, float3 w) {  // the inverse direction mapping
+static inline float3 env_to_world(const Environment* e, float3 w) {  // the inverse direction mapping
     return normalize(e->world_from_light[0].xyz * w.x + e->world_from_light[1].xyz * w.y +
                      e->world_from_light[2].xyz * w.z);
 }
 
-inline uint env_texel_index(const Environment* e, float2 uv) {
-    uint x = min((uint)(uv.x * (float)e->width), e->width - 1u);
-    uint y = min((uint)(uv.y * (float)e->height), e->height - 1u);
+// float -> uint of a value outside [0, 2^32) or NaN is undefined in OpenCL C: clamp first.
+// fmax(NaN, 0) is 0, so a NaN direction reads texel 0 rather than anywhere.
+static inline uint env_index_of(float x, uint n) {
+    return (uint)fmin(fmax(x, 0.0f), (float)(n - 1u));
+}
+
+static inline uint env_texel_index(const Environment* e, float2 uv) {
+    uint x = env_index_of(uv.x * (float)e->width, e->width);
+    uint y = env_index_of(uv.y * (float)e->height, e->height);
     return y * e->width + x;
 }
 
-inline float2 env_uv_of(const Environment* e, float3 w_light) {
+static inline float2 env_uv_of(const Environment* e, float3 w_light) {
     return e->mapping == ENV_MAPPING_LATLONG ? env_sphere_to_latlong(w_light) : env_equal_area_sphere_to_square(w_light);
 }
 
 // Solid-angle pdf of direction w_light given the pdf over the unit square.
-inline float env_pdf_from_uv(const Environment* e, float pdf_uv, float3 w_light) {
+static inline float env_pdf_from_uv(const Environment* e, float pdf_uv, float3 w_light) {
     if (e->mapping == ENV_MAPPING_EQUAL_AREA) return pdf_uv * INV_4PI_F;
     float sin_theta = length(w_light.xy);  // not sqrt(1 - z^2): that cancels near the poles
     return sin_theta > 0.0f ? pdf_uv / (2.0f * PI_F * PI_F * sin_theta) : 0.0f;
 }
 
 // Image radiance toward world direction w (without the constant part), and its pdf.
-inline float3 env_lookup(const Environment* e, float3 w, float* pdf) {
+static inline float3 env_lookup(const Environment* e, float3 w, float* pdf) {
     float3 wl = env_to_light(e, w);
     uint i = env_texel_index(e, env_uv_of(e, wl));
     *pdf = env_pdf_from_uv(e, e->dist[i], wl);
@@ -102,10 +109,10 @@ inline float3 env_lookup(const Environment* e, float3 w, float* pdf) {
 
 // World direction, its image radiance and its solid-angle pdf. u.x picks an alias-table column,
 // u.y accepts it or takes its alias, u.zw place the direction within the texel.
-inline float3 env_sample(const Environment* e, float4 u, float3* w, float* pdf) {
+static inline float3 env_sample(const Environment* e, float4 u, float3* w, float* pdf) {
     uint n = e->width * e->height;
-    uint column = min((uint)(u.x * (float)n), n - 1u);
-    uint i = u.y < e->dist[n + column] ? column : (uint)e->dist[2u * n + column];
+    uint column = env_index_of(u.x * (float)n, n);
+    uint i = u.y < e->dist[n + column] ? column : env_index_of(e->dist[2u * n + column], n);
     uint row = i / e->width, col = i - row * e->width;
     float2 uv = (float2)(((float)col + u.z) / (float)e->width, ((float)row + u.w) / (float)e->height);
     float3 wl = e->mapping == ENV_MAPPING_LATLONG ? env_latlong_to_sphere(uv) : env_equal_area_square_to_sphere(uv);

@@ -24,7 +24,7 @@ typedef struct {
     Environment env;            // width 0: no image
 } LightSet;
 
-inline float3 sample_uniform_sphere(float2 u) {
+static inline float3 sample_uniform_sphere(float2 u) {
     float z = 1.0f - 2.0f * u.x;
     float r = safe_sqrt(1.0f - z * z);
     float phi = 2.0f * PI_F * u.y;
@@ -32,7 +32,7 @@ inline float3 sample_uniform_sphere(float2 u) {
 }
 
 // Index of the light chosen by u, with probability select_pdf (host: render/scene_arrays.cpp).
-inline uint light_select(const LightSet* ls, float u) {
+static inline uint light_select(const LightSet* ls, float u) {
     uint lo = 0, hi = ls->count;
     while (hi - lo > 1u) {
         uint mid = (lo + hi) / 2u;
@@ -44,7 +44,7 @@ inline uint light_select(const LightSet* ls, float u) {
 // --- Infinite light: constant radiance plus the image -----------------------------------------
 
 // Radiance arriving from world direction w.
-inline float3 light_env_radiance(const LightSet* ls, float3 w) {
+static inline float3 light_env_radiance(const LightSet* ls, float3 w) {
     float3 L = ls->env_constant;
     if (ls->env.width > 0) {
         float pdf;
@@ -54,7 +54,7 @@ inline float3 light_env_radiance(const LightSet* ls, float3 w) {
 }
 
 // Solid-angle pdf of sampling direction w (without selection).
-inline float light_env_pdf(const LightSet* ls, float3 w) {
+static inline float light_env_pdf(const LightSet* ls, float3 w) {
     if (ls->env.width == 0) return INV_4PI_F;
     float pdf;
     env_lookup(&ls->env, w, &pdf);
@@ -63,18 +63,18 @@ inline float light_env_pdf(const LightSet* ls, float3 w) {
 
 // --- Triangle lights ----------------------------------------------------------------------------
 
-inline float3 light_triangle_normal(__global const Light* l) {
+static inline float3 light_triangle_normal(__global const Light* l) {
     return cross(l->p1.xyz - l->position.xyz, l->p2.xyz - l->position.xyz);  // unnormalised
 }
 
 // Radiance leaving the triangle toward -w (w: direction from the viewer to the light).
-inline float3 light_triangle_emitted(__global const Light* l, float3 w) {
+static inline float3 light_triangle_emitted(__global const Light* l, float3 w) {
     if (l->two_sided || dot(light_triangle_normal(l), w) < 0.0f) return l->emission.xyz;
     return (float3)(0.0f);
 }
 
 // Solid-angle pdf of reaching point y on the triangle from p by uniform area sampling.
-inline float light_triangle_pdf(__global const Light* l, float3 p, float3 y) {
+static inline float light_triangle_pdf(__global const Light* l, float3 p, float3 y) {
     float3 n = normalize(light_triangle_normal(l));
     float3 d = y - p;
     float d2 = dot(d, d);
@@ -85,7 +85,7 @@ inline float light_triangle_pdf(__global const Light* l, float3 p, float3 y) {
 // --- Sampling any light -------------------------------------------------------------------------
 
 // u: four uniform numbers (the environment uses all four, the others u.xy).
-inline bool light_sample(const LightSet* ls, __global const Light* l, float3 p, float4 u, LightSample* s) {
+static inline bool light_sample(const LightSet* ls, __global const Light* l, float3 p, float4 u, LightSample* s) {
     if (l->type == LIGHT_POINT) {
         float3 to = l->position.xyz - p;
         float d2 = dot(to, to);

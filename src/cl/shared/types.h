@@ -16,6 +16,11 @@ namespace kettle::dev {
 // Lane i: child[i] >= 0 and count[i] == 0: inner node index; count[i] > 0: the first of
 // count[i] triangles in BVH order; child[i] < 0: empty slot. 128 bytes.
 #define BVH_WIDTH 4
+// Levels of inner nodes on any root-to-leaf path, root included: the builder refuses deeper trees
+// (accel/bvh_builder.cpp). The traversal pushes at most BVH_WIDTH - 1 nodes per level, so its
+// stack of BVH_STACK_SIZE entries cannot overflow.
+#define BVH_MAX_DEPTH 42
+#define BVH_STACK_SIZE ((BVH_WIDTH - 1) * BVH_MAX_DEPTH)
 typedef struct {
     float4 lo_x, hi_x;
     float4 lo_y, hi_y;

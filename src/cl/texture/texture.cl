@@ -5,25 +5,26 @@
 
 #include "shared/types.h"
 
-inline int texture_wrap(int i, int n) {
+static inline int texture_wrap(int i, int n) {
     int m = i % n;
     return m < 0 ? m + n : m;
 }
 
-inline float3 texture_texel(__global const float4* texels, __global const TextureInfo* t, int x, int y) {
+static inline float3 texture_texel(__global const float4* texels, __global const TextureInfo* t, int x, int y) {
     x = texture_wrap(x, (int)t->width);
     y = texture_wrap(y, (int)t->height);
     return texels[t->offset + (uint)y * t->width + (uint)x].xyz;
 }
 
-inline float3 texture_lookup(__global const float4* texels, __global const TextureInfo* t, float2 uv) {
+static inline float3 texture_lookup(__global const float4* texels, __global const TextureInfo* t, float2 uv) {
     float u = uv.x * t->uscale + t->udelta;
     float v = 1.0f - (uv.y * t->vscale + t->vdelta);  // image rows run down, v runs up
     // Wrap before scaling to texels so large uv stay precise.
     u -= floor(u);
     v -= floor(v);
     float x = u * (float)t->width - 0.5f, y = v * (float)t->height - 0.5f;
-    float fx = floor(x), fy = floor(y);
+    // Clamped before the conversion: float -> int of NaN (a NaN uv) is undefined in OpenCL C.
+    float fx = fmin(fmax(floor(x), -1.0f), (float)t->width), fy = fmin(fmax(floor(y), -1.0f), (float)t->height);
     int x0 = (int)fx, y0 = (int)fy;
     float ax = x - fx, ay = y - fy;
     return (1.0f - ax) * (1.0f - ay) * texture_texel(texels, t, x0, y0) +

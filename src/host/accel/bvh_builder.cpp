@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace kettle {
 namespace {
@@ -73,7 +74,12 @@ public:
         // The root is always an inner node on the device; a single-leaf tree becomes its one lane.
         std::vector<int> rootChildren = nodes_[0].left < 0 ? std::vector<int>{0} : openChildren(0);
         bvh.nodes.emplace_back();
-        fill(bvh, 0, rootChildren, rootArea);
+        fill(bvh, 0, rootChildren, rootArea, 1);
+        // The device's traversal stack is sized for BVH_MAX_DEPTH levels: a deeper tree would
+        // overflow it. maxDepth bounds it; this is the check that the collapse kept that bound.
+        if (bvh.wideDepth > BVH_MAX_DEPTH)
+            throw std::logic_error("buildBvh: the 4-wide tree has " + std::to_string(bvh.wideDepth) +
+                                   " levels, more than BVH_MAX_DEPTH");
         return bvh;
     }
 
@@ -100,7 +106,8 @@ private:
 
     // Writes the 4-wide node at `index`, whose lanes are the binary nodes `children`, and
     // everything below it, depth-first. Adds its share to the SAH cost.
-    void fill(Bvh& bvh, int index, const std::vector<int>& children, float rootArea) const {
+    void fill(Bvh& bvh, int index, const std::vector<int>& children, float rootArea, int level) const {
+        bvh.wideDepth = std::max(bvh.wideDepth, level);
         dev::BvhNode n;
         float* lo[3] = {&n.lo_x.x, &n.lo_y.x, &n.lo_z.x};
         float* hi[3] = {&n.hi_x.x, &n.hi_y.x, &n.hi_z.x};
@@ -135,7 +142,7 @@ private:
             bvh.nodes.emplace_back();
         }
         bvh.nodes[index] = n;
-        for (int k : innerLanes) fill(bvh, child[k], openChildren(children[k]), rootArea);
+        for (int k : innerLanes) fill(bvh, child[k], openChildren(children[k]), rootArea, level + 1);
     }
 
     // Partitions refs_[first, first+count) by the best SAH plane; returns the first index of the
@@ -208,6 +215,9 @@ private:
 Bvh buildBvh(const std::vector<glm::vec3>& positions, const BvhBuildOptions& options) {
     if (positions.empty() || positions.size() % 3 != 0)
         throw std::invalid_argument("buildBvh: need a positive multiple of 3 positions");
+    if (options.maxDepth < 0 || options.maxDepth > BVH_MAX_DEPTH)
+        throw std::invalid_argument("buildBvh: maxDepth " + std::to_string(options.maxDepth) +
+                                    " is outside [0, BVH_MAX_DEPTH = " + std::to_string(BVH_MAX_DEPTH) + "]");
     Builder b(positions, options);
     b.build(0, (int)(positions.size() / 3), 0);
     return b.flatten();

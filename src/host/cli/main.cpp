@@ -165,17 +165,21 @@ int runCompare(const CompareArgs& a) {
     return fail ? 2 : 0;
 }
 
+// The documented format (tests/cli_test.cpp checks it), on stdout, one entry per device:
+//   [INDEX] PLATFORM / DEVICE
+//       TYPE, VERSION, N compute units, X.X GiB, fp64 yes|no
+// Platforms without a device are named on stderr.
 int runDevices() {
-    std::vector<kettle::ocl::DeviceInfo> devices = kettle::ocl::listDevices();
-    if (devices.empty()) {
-        std::cerr << "kettle: no OpenCL device found (on Debian: apt-get install pocl-opencl-icd)\n";
-        return 1;
-    }
+    std::vector<std::string> skipped;
+    std::vector<kettle::ocl::DeviceInfo> devices = kettle::ocl::listDevices(&skipped);
+    if (devices.empty()) throw kettle::ocl::Error(kettle::ocl::noDeviceMessage());
     for (const auto& d : devices) {
         std::printf("[%d] %s / %s\n    %s, %s, %u compute units, %.1f GiB, fp64 %s\n", d.index, d.platformName.c_str(),
                     d.deviceName.c_str(), d.type.c_str(), d.version.c_str(), d.computeUnits,
                     d.globalMemory / (1024.0 * 1024.0 * 1024.0), d.fp64 ? "yes" : "no");
     }
+    std::fflush(stdout);
+    for (const std::string& s : skipped) std::fprintf(stderr, "kettle: %s\n", s.c_str());
     return 0;
 }
 
@@ -191,7 +195,9 @@ int main(int argc, char** argv) {
     render->add_option("--spp", r.spp, "Samples per pixel (overrides Sampler \"pixelsamples\")")->check(CLI::Range(1, 1 << 20));
     render->add_option("--outfile,-o", r.outfile, "Output image: .exr (linear) or .png (sRGB, clamped); overrides Film \"filename\"");
     render->add_option("--seed", r.seed, "Random seed (same seed, scene and device: same image)");
-    render->add_option("--device,-d", r.device, "OpenCL device: index from `kettle devices` or a name substring")
+    render->add_option("--device,-d", r.device,
+                       "OpenCL device: index from `kettle devices`, or a case-insensitive part of a platform name, vendor "
+                       "or ICD suffix (pocl, intel, nvidia), else of a device name; default: the first GPU, else device 0")
         ->envname("KETTLE_DEVICE");
     render->add_flag("--quiet,-q", r.quiet, "No progress bar");
     render->add_flag("--variance", r.variance, "EXR only: add channels variance.R/G/B (variance of each pixel estimate)");
@@ -207,6 +213,9 @@ int main(int argc, char** argv) {
     render->add_option("--exposure", r.exposure, "PNG only: scale by 2^EV before the tone map");
 
     CLI::App* devices = app.add_subcommand("devices", "List OpenCL platforms and devices");
+    devices->footer("Each device: \"[INDEX] PLATFORM / DEVICE\", then \"    TYPE, VERSION, N compute units, X.X GiB, fp64 yes|no\".\n"
+                    "INDEX is what --device takes: devices numbered in the ICD loader's platform order, then each\n"
+                    "platform's device order; it stays the same while the installed drivers do.");
 
     CompareArgs c;
     CLI::App* compare = app.add_subcommand("compare", "Compare an image with a reference: RMSE, relMSE, pixels outside a tolerance; exit 2 past a threshold");
@@ -241,8 +250,9 @@ int main(int argc, char** argv) {
     } catch (const kettle::SceneError& e) {
         std::cerr << e.what() << "\n";
         return 1;
-    } catch (const kettle::ocl::Error& e) {
-        std::cerr << "kettle: OpenCL: " << e.what() << "\n";
+    } catch (const kettle::ocl::BuildError& e) {
+        // Starts with "file:line:col: error: ..." as scene errors do, for editors to jump to.
+        std::cerr << e.what() << "\n";
         return 1;
     } catch (const std::exception& e) {
         std::cerr << "kettle: " << e.what() << "\n";

@@ -1,12 +1,12 @@
 #include "render/environment.h"
 
+#include "scene/spectrum.h"
+
 #include <algorithm>
 #include <cmath>
 
 namespace kettle {
 namespace {
-
-double luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
 
 // Alias table over `weights` (Vose): column i keeps itself with probability prob[i] and gives
 // the rest to alias[i]; every column is picked with probability 1/n. All-zero weights: uniform.
@@ -44,7 +44,7 @@ void buildAliasTable(const std::vector<double>& weights, float* prob, float* ali
 
 EnvironmentArrays buildEnvironment(const SceneLight* image, glm::vec3 constant) {
     EnvironmentArrays env;
-    double constantY = luminance(constant.x, constant.y, constant.z);
+    double constantY = luminance(glm::dvec3(constant));
     if (!image || image->width <= 0 || image->height <= 0) {
         env.averageLuminance = constantY;
         return env;
@@ -70,7 +70,7 @@ EnvironmentArrays buildEnvironment(const SceneLight* image, glm::vec3 constant) 
             size_t i = (size_t)y * w + x;
             float r = image->rgb[3 * i] * scale.x, g = image->rgb[3 * i + 1] * scale.y, b = image->rgb[3 * i + 2] * scale.z;
             env.texels[i] = {r, g, b, 0.0f};
-            double Y = luminance(r, g, b) + constantY;
+            double Y = luminance(glm::dvec3(r, g, b)) + constantY;
             importance[i] = Y * density;
             weighted += Y * density;
             solidAngle += density;

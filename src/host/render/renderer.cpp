@@ -6,11 +6,11 @@
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <type_traits>
+#include <utility>
 
 namespace kettle {
 namespace {
-
-dev::float4 f4(const glm::vec3& v) { return {v.x, v.y, v.z, 0.0f}; }
 
 double gaussian1d(double x, double radius, double sigma) {
     double inv = 1.0 / (2.0 * sigma * sigma);
@@ -62,35 +62,68 @@ void checkDeviceLimits(const ocl::DeviceInfo& dev, const Scene& scene, const Sce
         throw std::runtime_error("the film has " + std::to_string(pixels) + " pixels (" +
                                  std::to_string(scene.film.xResolution) + "x" + std::to_string(scene.film.yResolution) +
                                  "); kettle renders at most 2^31");
-    size_t geometry = bytesOf(a.nodes) + bytesOf(a.triangles) + bytesOf(a.infos) + bytesOf(a.vertices) +
-                      bytesOf(a.triangleLight);
-    size_t lights = bytesOf(a.lights) + bytesOf(a.lightCdf) + bytesOf(a.environment.texels) +
-                    bytesOf(a.environment.distribution);
-    size_t textures = bytesOf(a.textures) + bytesOf(a.texels);
+    SceneBufferBytes b = sceneBufferBytes(a);
     size_t film = (size_t)pixels * 2 * sizeof(dev::float4);
-    size_t total = geometry + lights + textures + film + bytesOf(a.materials);
+    size_t total = b.total() + film;
     if (total > dev.globalMemory)
-        throw std::runtime_error("the scene needs " + mib(total) + " of device memory (geometry and BVH " + mib(geometry) +
-                                 ", lights and environment " + mib(lights) + ", textures " + mib(textures) +
-                                 ", film " + mib(film) + "); " + dev.deviceName + " has " + mib(dev.globalMemory));
+        throw std::runtime_error("the scene needs " + mib(total) + " of device memory (geometry and BVH " + mib(b.GEOMETRY) +
+                                 ", materials " + mib(b.MATERIALS) + ", lights and environment " + mib(b.LIGHTS) +
+                                 ", textures " + mib(b.TEXTURES) + ", film " + mib(film) + "); " + dev.deviceName +
+                                 " has " + mib(dev.globalMemory));
+}
+
+// Throws unless `kernel` (named `name`) declares exactly the `set` arguments the host set, 0 to
+// set - 1: a host list that drifted from the kernel's parameters fails here, not in a launch
+// that reads the wrong buffers. Fewer parameters than that already failed in clSetKernelArg.
+// Without access to the cl_kernel (for clGetKernelInfo's CL_KERNEL_NUM_ARGS), this asks
+// clSetKernelArg for argument `set`: CL_INVALID_ARG_INDEX exactly when there is none.
+void checkArgCount(ocl::Kernel& kernel, const char* name, cl_uint set) {
+    bool more = true;
+    try {
+        kernel.arg(set, (cl_mem) nullptr);
+    } catch (const ocl::Error& e) {
+        more = e.code() != CL_INVALID_ARG_INDEX;
+    }
+    if (more)
+        throw std::logic_error(std::string(name) + " declares more than the " + std::to_string(set) +
+                               " arguments the host sets: the kernel's parameters and the host's list disagree");
 }
 
 }  // namespace
 
+// Each SceneArrays member holds the element type its kernel parameter reads (looked up in dev::,
+// where the shared types live, so `int` is int and `float4` dev::float4).
+namespace dev {
+#define KETTLE_SCENE_BUFFER_TYPE_CHECK(type, name, arrays, group)                                               \
+    static_assert(std::is_same_v<decltype(std::declval<const SceneArrays&>().arrays)::value_type, type>,         \
+                  "SceneArrays::" #arrays " must hold the " #type " the kernel parameter " #name " reads");
+KETTLE_SCENE_BUFFERS(KETTLE_SCENE_BUFFER_TYPE_CHECK)
+#undef KETTLE_SCENE_BUFFER_TYPE_CHECK
+}  // namespace dev
+
+SceneBuffers::SceneBuffers(ocl::Context& ctx, const SceneArrays& a) {
+#define KETTLE_SCENE_BUFFER_UPLOAD(type, name, arrays, group) name = ocl::Buffer::fromVector(ctx, a.arrays);
+    KETTLE_SCENE_BUFFERS(KETTLE_SCENE_BUFFER_UPLOAD)
+#undef KETTLE_SCENE_BUFFER_UPLOAD
+}
+
+void SceneBuffers::setArgs(ocl::Kernel& kernel, cl_uint& index) const {
+#define KETTLE_SCENE_BUFFER_SET_ARG(type, name, arrays, group) kernel.arg(index++, name);
+    KETTLE_SCENE_BUFFERS(KETTLE_SCENE_BUFFER_SET_ARG)
+#undef KETTLE_SCENE_BUFFER_SET_ARG
+}
+
+SceneBufferBytes sceneBufferBytes(const SceneArrays& a) {
+    SceneBufferBytes b;
+#define KETTLE_SCENE_BUFFER_BYTES(type, name, arrays, group) b.group += bytesOf(a.arrays);
+    KETTLE_SCENE_BUFFERS(KETTLE_SCENE_BUFFER_BYTES)
+#undef KETTLE_SCENE_BUFFER_BYTES
+    return b;
+}
+
 Renderer::Renderer(ocl::Context& ctx, const Scene& scene) : ctx_(ctx), scene_(scene), arrays_(flattenScene(scene)) {
     checkDeviceLimits(ctx.device(), scene, arrays_);
-    nodes_ = ocl::Buffer::fromVector(ctx, arrays_.nodes);
-    tris_ = ocl::Buffer::fromVector(ctx, arrays_.triangles);
-    infos_ = ocl::Buffer::fromVector(ctx, arrays_.infos);
-    verts_ = ocl::Buffer::fromVector(ctx, arrays_.vertices);
-    materials_ = ocl::Buffer::fromVector(ctx, arrays_.materials);
-    triLight_ = ocl::Buffer::fromVector(ctx, arrays_.triangleLight);
-    lights_ = ocl::Buffer::fromVector(ctx, arrays_.lights);
-    lightCdf_ = ocl::Buffer::fromVector(ctx, arrays_.lightCdf);
-    envTexels_ = ocl::Buffer::fromVector(ctx, arrays_.environment.texels);
-    envDist_ = ocl::Buffer::fromVector(ctx, arrays_.environment.distribution);
-    textures_ = ocl::Buffer::fromVector(ctx, arrays_.textures);
-    texels_ = ocl::Buffer::fromVector(ctx, arrays_.texels);
+    buffers_ = SceneBuffers(ctx, arrays_);
 }
 
 dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays) {
@@ -146,7 +179,8 @@ std::vector<dev::float4> Renderer::probePrimaryHits() {
     size_t pixels = (size_t)params.width * params.height;
     ocl::Buffer paramBuf(ctx_, sizeof(params), &params, CL_MEM_READ_ONLY), out(ctx_, pixels * 4 * sizeof(dev::float4));
     ocl::Kernel k = ctx_.kernel("kernels/probe_primary_hits.cl", "probe_primary_hits");
-    k.arg(0, paramBuf).arg(1, nodes_).arg(2, tris_).arg(3, infos_).arg(4, verts_).arg(5, out).run(pixels);
+    k.arg(0, paramBuf).arg(1, buffers_.nodes).arg(2, buffers_.tris).arg(3, buffers_.infos).arg(4, buffers_.verts)
+        .arg(5, out).run(pixels);
     return out.readVector<dev::float4>(pixels * 4);
 }
 
@@ -212,9 +246,14 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
     ocl::Kernel kernel = ctx_.kernel("kernels/render.cl", "render_megakernel");
     stats.kernelBuildSeconds = ctx_.buildSeconds() - buildBefore;
     stats.bvhSeconds = arrays_.bvhSeconds;
-    kernel.arg(0, paramBuf).arg(1, nodes_).arg(2, tris_).arg(3, infos_).arg(4, verts_).arg(5, materials_)
-        .arg(6, triLight_).arg(7, lights_).arg(8, lightCdf_).arg(9, envTexels_).arg(10, envDist_)
-        .arg(11, textures_).arg(12, texels_).arg(13, accum).arg(14, accumSq).arg(15, counters);
+    // The kernel's parameters: params, the scene buffers (shared/scene_buffers.h), the film.
+    cl_uint arg = 0;
+    kernel.arg(arg++, paramBuf);
+    buffers_.setArgs(kernel, arg);
+    kernel.arg(arg++, accum);
+    kernel.arg(arg++, accumSq);
+    kernel.arg(arg++, counters);
+    checkArgCount(kernel, "render_megakernel", arg);
 
     auto start = std::chrono::steady_clock::now();
     auto lastCheckpoint = start;

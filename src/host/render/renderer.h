@@ -6,6 +6,7 @@
 #include "cl/runtime.h"
 #include "render/scene_arrays.h"
 #include "scene/scene.h"
+#include "shared/scene_buffers.h"
 
 #include <atomic>
 #include <cstdint>
@@ -72,6 +73,27 @@ struct RenderStats {
     bool interrupted = false;
 };
 
+// The scene's read-only device buffers: one per KETTLE_SCENE_BUFFERS entry
+// (shared/scene_buffers.h), named as the kernel parameter, uploaded from its SceneArrays member.
+struct SceneBuffers {
+#define KETTLE_SCENE_BUFFER_MEMBER(type, name, arrays, group) ocl::Buffer name;
+    KETTLE_SCENE_BUFFERS(KETTLE_SCENE_BUFFER_MEMBER)
+#undef KETTLE_SCENE_BUFFER_MEMBER
+
+    SceneBuffers() = default;
+    SceneBuffers(ocl::Context& ctx, const SceneArrays& arrays);
+    // Sets them as the kernel arguments `index`, `index` + 1, ... in the list's order (a kernel
+    // declared with `params KETTLE_SCENE_BUFFER_PARAMS`) and advances `index` past them.
+    void setArgs(ocl::Kernel& kernel, cl_uint& index) const;
+};
+
+// Device memory of the scene buffers by their group in KETTLE_SCENE_BUFFERS.
+struct SceneBufferBytes {
+    size_t GEOMETRY = 0, MATERIALS = 0, LIGHTS = 0, TEXTURES = 0;
+    size_t total() const { return GEOMETRY + MATERIALS + LIGHTS + TEXTURES; }
+};
+SceneBufferBytes sceneBufferBytes(const SceneArrays& arrays);
+
 // Everything a launch needs besides the scene arrays: camera, film, filter tables, light and
 // environment parameters (sample range, seed and mis_mode are left for the caller).
 dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays);
@@ -93,11 +115,10 @@ public:
     const SceneArrays& arrays() const { return arrays_; }
 
 private:
-
     ocl::Context& ctx_;
     const Scene& scene_;
     SceneArrays arrays_;
-    ocl::Buffer nodes_, tris_, infos_, verts_, materials_, triLight_, lights_, lightCdf_, envTexels_, envDist_, textures_, texels_;
+    SceneBuffers buffers_;
 };
 
 }  // namespace kettle

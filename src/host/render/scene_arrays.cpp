@@ -1,13 +1,13 @@
 #include "render/scene_arrays.h"
 
+#include "scene/spectrum.h"
+
 #include <chrono>
 #include <utility>
 #include <cmath>
 
 namespace kettle {
 namespace {
-
-dev::float4 f4(const glm::vec3& v, float w = 0.0f) { return {v.x, v.y, v.z, w}; }
 
 // Reorders triangles by the BVH built over them.
 void buildAccel(SceneArrays& out, const std::vector<glm::vec3>& positions,
@@ -26,8 +26,6 @@ void buildAccel(SceneArrays& out, const std::vector<glm::vec3>& positions,
         out.infos[i] = infos[t];
     }
 }
-
-double luminance(glm::vec3 c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
 
 // The device light list: point and distant lights as given, all constant infinite lights and
 // the environment image as one entry, and one entry per emitting triangle, with their selection
@@ -63,8 +61,8 @@ void buildLights(SceneArrays& out, const Scene& scene, const std::vector<glm::ve
         d.position = f4(l.type == SceneLight::Type::Point ? l.position : l.direction);
         d.emission = f4(l.emission);
         out.lights.push_back(d);
-        power.push_back(l.type == SceneLight::Type::Point ? 4.0 * M_PI * luminance(l.emission)
-                                                          : diskArea * luminance(l.emission));
+        power.push_back(l.type == SceneLight::Type::Point ? 4.0 * M_PI * luminance(glm::dvec3(l.emission))
+                                                          : diskArea * luminance(glm::dvec3(l.emission)));
     }
     if (out.envLightIndex != ~0u) {
         out.environment = buildEnvironment(image, out.envRadiance);
@@ -82,7 +80,7 @@ void buildLights(SceneArrays& out, const Scene& scene, const std::vector<glm::ve
         for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) meshOfTriangle.push_back(&mesh);
     for (size_t i = 0; i < out.triangles.size() && i < out.order.size(); ++i) {
         const SceneMesh* mesh = meshOfTriangle.empty() ? nullptr : meshOfTriangle[out.order[i]];
-        if (!mesh || luminance(mesh->emission) <= 0.0) continue;
+        if (!mesh || luminance(glm::dvec3(mesh->emission)) <= 0.0) continue;
         const dev::Triangle& t = out.triangles[i];
         glm::vec3 p0(t.v0.x, t.v0.y, t.v0.z), p1(t.v1.x, t.v1.y, t.v1.z), p2(t.v2.x, t.v2.y, t.v2.z);
         float area = 0.5f * glm::length(glm::cross(p1 - p0, p2 - p0));
@@ -107,7 +105,7 @@ void buildLights(SceneArrays& out, const Scene& scene, const std::vector<glm::ve
         d.area = area;
         out.triangleLight[i] = (int32_t)out.lights.size();
         out.lights.push_back(d);
-        power.push_back(luminance(mesh->emission) * area * M_PI * (mesh->twoSided ? 2.0 : 1.0));
+        power.push_back(luminance(glm::dvec3(mesh->emission)) * area * M_PI * (mesh->twoSided ? 2.0 : 1.0));
     }
 
     // Selection: lights without a position (distant, infinite) have a "power" that grows with

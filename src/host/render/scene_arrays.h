@@ -11,6 +11,9 @@
 
 namespace kettle {
 
+// A point or direction as the device's float4 (w as given: 0 for directions and padding).
+inline dev::float4 f4(const glm::vec3& v, float w = 0.0f) { return {v.x, v.y, v.z, w}; }
+
 struct SceneArrays {
     std::vector<dev::BvhNode> nodes;
     std::vector<dev::Triangle> triangles;    // BVH order

@@ -10,9 +10,14 @@
 
 namespace kettle {
 
-// Rec. 709 / linear sRGB luminance Y.
+// Rec. 709 / linear sRGB luminance Y (the device's is luminance() in common/math.cl).
 inline float luminance(const glm::vec3& rgb) {
     return 0.2126f * rgb.r + 0.7152f * rgb.g + 0.0722f * rgb.b;
+}
+// The same in double precision, for host sums in double (light power, environment importance):
+// luminance(glm::dvec3(rgb)) for a float colour.
+inline double luminance(const glm::dvec3& rgb) {
+    return 0.2126 * rgb.r + 0.7152 * rgb.g + 0.0722 * rgb.b;
 }
 
 // The named spectra kettle knows ("metal-Cu-eta", ...), as RGB; nullopt for any other name.
