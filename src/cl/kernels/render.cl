@@ -4,6 +4,7 @@
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #endif
 #include "shared/types.h"
+#include "common/kernel.h"
 #include "shared/scene_buffers.h"
 #include "integrator/path.cl"
 #include "integrator/film.cl"
@@ -14,7 +15,7 @@
 //                   which keeps the variance of low-variance pixels from cancelling to noise
 // counters[0]: samples whose radiance was NaN or Inf (dropped, reported by the host)
 // counters[1]: rays traced
-__kernel void render_megakernel(__global const RenderParams* params KETTLE_SCENE_BUFFER_PARAMS,
+KETTLE_KERNEL void render_megakernel(__global const RenderParams* params KETTLE_SCENE_BUFFER_PARAMS,
                                 __global float4* accum, __global float4* accum_sq, __global uint* counters) {
     uint pixel = params->pixel_begin + (uint)get_global_id(0);
     if (pixel >= params->pixel_end) return;  // the work-group round-up past this slice

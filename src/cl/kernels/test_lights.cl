@@ -4,6 +4,7 @@
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #endif
 #include "shared/types.h"
+#include "common/kernel.h"
 #include "shared/scene_buffers.h"
 #include "common/rng.cl"
 #include "accel/triangle.cl"
@@ -13,7 +14,7 @@
 // shared/scene_buffers.h (the lights read only the LIGHTS group).
 
 // Light `index` sampled from point p: out[2i] = (wi, pdf), out[2i+1] = (radiance, ok).
-__kernel void test_light_sample(__global const RenderParams* params KETTLE_SCENE_BUFFER_PARAMS, uint index,
+KETTLE_KERNEL void test_light_sample(__global const RenderParams* params KETTLE_SCENE_BUFFER_PARAMS, uint index,
                                 float4 p, uint seed, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
@@ -30,7 +31,7 @@ __kernel void test_light_sample(__global const RenderParams* params KETTLE_SCENE
 
 // Solid-angle pdf and radiance of light `index` from p toward each direction dirs[i]
 // (triangle: found by intersecting the ray with it; 0 on a miss): out[i] = (radiance, pdf).
-__kernel void test_light_pdf(__global const RenderParams* params KETTLE_SCENE_BUFFER_PARAMS, uint index,
+KETTLE_KERNEL void test_light_pdf(__global const RenderParams* params KETTLE_SCENE_BUFFER_PARAMS, uint index,
                              float4 p, __global const float4* dirs, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
@@ -52,7 +53,7 @@ __kernel void test_light_pdf(__global const RenderParams* params KETTLE_SCENE_BU
 }
 
 // Light selection: out[i] = chosen index for u = (i + 0.5) / count jittered by the hash.
-__kernel void test_light_select(__global const float* light_cdf, uint light_count, uint seed,
+KETTLE_KERNEL void test_light_select(__global const float* light_cdf, uint light_count, uint seed,
                                 __global uint* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
@@ -65,7 +66,7 @@ __kernel void test_light_select(__global const float* light_cdf, uint light_coun
 
 // Mapping round trips: out[i] = (square -> sphere -> square) - square for both mappings, and the
 // equal-area image of a uniform square point (for a uniformity test): out2[i] = (sphere dir, 0).
-__kernel void test_env_mappings(uint seed, __global float4* out, __global float4* out2, uint count) {
+KETTLE_KERNEL void test_env_mappings(uint seed, __global float4* out, __global float4* out2, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
     Rng rng = rng_make(i, 0u, seed);
