@@ -11,6 +11,7 @@
 // The OpenCL context lives inside main (not in a static): Oclgrind 21.10's runtime frees its
 // per-thread state before static destructors run, and a context released from one corrupts the
 // heap at exit.
+#include "../bvh_rays.h"
 #include "bench/test_mesh.h"
 #include "cl/layout.h"
 #include "cl/runtime.h"
@@ -63,58 +64,11 @@ void caseLayout(ocl::Context& ctx, const Scene&) {
 
 // --- trace: kernels/trace.cl ----------------------------------------------------------------------
 
-dev::RayRecord ray(glm::vec3 o, glm::vec3 d, float tmin = 0.0f, float tmax = INFINITY) {
-    return {{o.x, o.y, o.z, tmin}, {d.x, d.y, d.z, tmax}};
-}
-
-// The ray kinds of tests/bvh_test.cpp, fewer: random rays (some with a finite window), rays at a
-// vertex or an edge midpoint from outside, rays grazing along an edge, rays from inside the tube.
-std::vector<dev::RayRecord> makeRays(const IndexedMesh& mesh, int around, size_t count) {
-    std::mt19937 rng(1234);
-    std::uniform_real_distribution<float> U(0.0f, 1.0f);
-    glm::vec3 lo(INFINITY), hi(-INFINITY);
-    for (auto& p : mesh.positions) { lo = glm::min(lo, p); hi = glm::max(hi, p); }
-    glm::vec3 centre = 0.5f * (lo + hi);
-    float radius = glm::length(hi - lo);
-    auto outside = [&] {
-        float z = 2.0f * U(rng) - 1.0f, phi = 6.2831853f * U(rng), r = std::sqrt(1.0f - z * z);
-        return centre + radius * glm::vec3(r * std::cos(phi), r * std::sin(phi), z);
-    };
-    auto vertex = [&](size_t tri, int k) { return mesh.positions[mesh.indices[3 * tri + k]]; };
-    size_t rings = mesh.positions.size() / around;
-    std::vector<dev::RayRecord> rays;
-    for (size_t i = 0; i < count; ++i) {
-        size_t tri = std::min(mesh.triangleCount() - 1, (size_t)(U(rng) * mesh.triangleCount()));
-        int kind = (int)(i % 8);
-        if (kind < 2) {
-            glm::vec3 o = lo + (hi - lo) * glm::vec3(U(rng), U(rng), U(rng));
-            bool window = kind == 1;
-            rays.push_back(ray(o, glm::normalize(outside() - centre), window ? 0.1f : 0.0f,
-                               window ? 0.5f * radius : INFINITY));
-        } else if (kind < 4) {
-            glm::vec3 target = kind == 2 ? vertex(tri, (int)(i % 3)) : 0.5f * (vertex(tri, 0) + vertex(tri, 1));
-            glm::vec3 o = outside();
-            rays.push_back(ray(o, glm::normalize(target - o)));
-        } else if (kind < 5) {
-            glm::vec3 a = vertex(tri, 0), b = vertex(tri, 1), d = glm::normalize(b - a);
-            rays.push_back(ray(a - 0.3f * d, d));
-        } else {
-            size_t ring = std::min(rings - 1, (size_t)(U(rng) * rings));
-            glm::vec3 c(0.0f);
-            for (int j = 0; j < around; ++j) c += mesh.positions[ring * around + j];
-            c /= (float)around;
-            glm::vec3 target = mesh.positions[ring * around + (int)(U(rng) * around) % around];
-            rays.push_back(ray(c, glm::normalize(target - c)));
-        }
-    }
-    return rays;
-}
-
 void caseTrace(ocl::Context& ctx, const Scene&) {
     const int along = 24, around = 6;  // 288 triangles: a BVH a few levels deep
     IndexedMesh mesh = makeKnotMesh(along, around);
     SceneArrays a = flattenTriangles(mesh.triangleSoup());
-    std::vector<dev::RayRecord> rays = makeRays(mesh, around, kItems);
+    std::vector<dev::RayRecord> rays = test::makeRays(mesh, around, kItems).rays;  // tests/bvh_rays.h
     uint32_t n = (uint32_t)rays.size();
     ocl::Buffer rb = ocl::Buffer::fromVector(ctx, rays), nodes = ocl::Buffer::fromVector(ctx, a.nodes),
                 tris = ocl::Buffer::fromVector(ctx, a.triangles);

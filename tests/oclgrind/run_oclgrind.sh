@@ -66,31 +66,10 @@ fi
 # Oclgrind writes kernel reports (invalid accesses, races, uninitialized values, ...) to --log,
 # and API errors ("Oclgrind - OpenCL runtime error detected", with --check-api) and its fatal
 # errors ("OCLGRIND FATAL ERROR") to stderr; its exit code is always the program's own.
-#
-# One API report is expected and dropped: Renderer's checkArgCount (src/host/render/renderer.cpp)
-# probes clSetKernelArg one past the host's last argument and wants CL_INVALID_ARG_INDEX, which
-# --check-api reports as "arg_index is N, but kernel has N arguments". Only that exact form (the
-# index equal to the count) is dropped; any other clSetKernelArg error is still a failure.
-api_reports() {  # FILE: prints the API error blocks left after dropping the expected one
-    awk '
-        function flush() {
-            if (block != "" && !(fn == "clSetKernelArg" && err == "CL_INVALID_ARG_INDEX" && probe)) printf "%s\n", block
-            block = ""; fn = ""; err = ""; probe = 0
-        }
-        /^Oclgrind - OpenCL runtime error detected/ { flush(); block = $0; inblock = 1; next }
-        inblock && /^\t/ {
-            block = block "\n" $0
-            if ($0 ~ /^\tFunction:/) { fn = $2 }
-            if ($0 ~ /^\tError:/) { err = $2 }
-            if (match($0, /arg_index is [0-9]+, but kernel has [0-9]+ arguments/)) {
-                split(substr($0, RSTART, RLENGTH), w, /[ ,]+/)
-                probe = (w[3] == w[7])
-            }
-            next
-        }
-        { if (inblock) { flush(); inblock = 0 } }
-        END { flush() }
-    ' "$1"
+api_reports() {  # FILE: prints every API error block Oclgrind wrote to it
+    awk '/^Oclgrind - OpenCL runtime error detected/ { inblock = 1; print; next }
+         inblock && /^\t/ { print; next }
+         { inblock = 0 }' "$1"
 }
 
 # run NAME [VAR=VALUE ...] -- PROGRAM ARGS...: runs PROGRAM under Oclgrind; leaves its combined

@@ -217,9 +217,7 @@ std::vector<DeviceInfo> listDevices(std::vector<std::string>* skipped) {
     return out;
 }
 
-std::string noDeviceMessage() {
-    std::vector<std::string> skipped;
-    if (!listDevices(&skipped).empty()) return "";
+std::string noDeviceMessage(const std::vector<std::string>& skipped) {
     if (skipped.empty())
         return "no OpenCL platform found: install an OpenCL driver (Debian: apt-get install pocl-opencl-icd) or check "
                "OCL_ICD_VENDORS / /etc/OpenCL/vendors (" + describeIcdFiles() + ")";
@@ -229,8 +227,9 @@ std::string noDeviceMessage() {
 }
 
 DeviceInfo selectDevice(const std::string& choice) {
-    std::vector<DeviceInfo> devices = listDevices();
-    if (devices.empty()) throw Error(noDeviceMessage());
+    std::vector<std::string> skipped;
+    std::vector<DeviceInfo> devices = listDevices(&skipped);
+    if (devices.empty()) throw Error(noDeviceMessage(skipped));
     return chooseDevice(devices, choice);
 }
 
@@ -508,6 +507,13 @@ Kernel& Kernel::arg(cl_uint index, const Buffer& b) {
 void Kernel::setRaw(cl_uint index, size_t size, const void* value) {
     check(clSetKernelArg(kernel_, index, size, value),
           ("clSetKernelArg(" + name_ + ", " + std::to_string(index) + ")").c_str());
+}
+
+cl_uint Kernel::argCount() const {
+    cl_uint n = 0;
+    check(clGetKernelInfo(kernel_, CL_KERNEL_NUM_ARGS, sizeof(n), &n, nullptr),
+          ("clGetKernelInfo(" + name_ + ", CL_KERNEL_NUM_ARGS)").c_str());
+    return n;
 }
 
 size_t Kernel::localSize(size_t preferred) const {

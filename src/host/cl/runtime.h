@@ -62,16 +62,16 @@ struct DeviceInfo {
 // runs and tests reuse compiled binaries.
 std::vector<DeviceInfo> listDevices(std::vector<std::string>* skipped = nullptr);
 
-// Why listDevices() is empty, in one line: no platform at all (with what the ICD files in
-// OCL_ICD_VENDORS or /etc/OpenCL/vendors name, and why those did not load) or platforms without
-// devices, and what to install.
-std::string noDeviceMessage();
+// Why listDevices(&skipped) came back empty, in one line: no platform at all (`skipped` empty;
+// with what the ICD files in OCL_ICD_VENDORS or /etc/OpenCL/vendors name, and why those did not
+// load) or platforms without devices (`skipped`), and what to install.
+std::string noDeviceMessage(const std::vector<std::string>& skipped);
 
 // Choice: "" = the first GPU, else the first device; a number = that index; otherwise a
 // case-insensitive substring of a platform's name, vendor or ICD suffix ("pocl", "intel",
 // "nvidia"), or failing that of a device's name or vendor or of "platform / device" as listed.
 // Several matching devices on one platform: the first. Matches on several platforms, or none:
-// Error listing them (or all devices). No device at all: Error(noDeviceMessage()).
+// Error listing them (or all devices). No device at all: Error(noDeviceMessage(...)).
 DeviceInfo selectDevice(const std::string& choice);
 // The same choice among `devices` (must not be empty); what selectDevice does after listing.
 DeviceInfo chooseDevice(const std::vector<DeviceInfo>& devices, const std::string& choice);
@@ -169,6 +169,8 @@ public:
     // The work-group size run() uses for a preference: the kernel's reqd_work_group_size if it
     // declares one, else min(preferred, CL_KERNEL_WORK_GROUP_SIZE, the device's limit), at least 1.
     size_t localSize(size_t preferred = 64) const;
+    // The number of parameters the kernel declares (CL_KERNEL_NUM_ARGS).
+    cl_uint argCount() const;
     // Enqueues `global` work items in groups of localSize(local), the count rounded up to a
     // multiple of it (kernels return early for ids past their count), and waits for them.
     void run(size_t global, size_t local = 64);

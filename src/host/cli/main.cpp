@@ -172,7 +172,7 @@ int runCompare(const CompareArgs& a) {
 int runDevices() {
     std::vector<std::string> skipped;
     std::vector<kettle::ocl::DeviceInfo> devices = kettle::ocl::listDevices(&skipped);
-    if (devices.empty()) throw kettle::ocl::Error(kettle::ocl::noDeviceMessage());
+    if (devices.empty()) throw kettle::ocl::Error(kettle::ocl::noDeviceMessage(skipped));
     for (const auto& d : devices) {
         std::printf("[%d] %s / %s\n    %s, %s, %u compute units, %.1f GiB, fp64 %s\n", d.index, d.platformName.c_str(),
                     d.deviceName.c_str(), d.type.c_str(), d.version.c_str(), d.computeUnits,

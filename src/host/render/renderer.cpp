@@ -72,21 +72,13 @@ void checkDeviceLimits(const ocl::DeviceInfo& dev, const Scene& scene, const Sce
                                  " has " + mib(dev.globalMemory));
 }
 
-// Throws unless `kernel` (named `name`) declares exactly the `set` arguments the host set, 0 to
-// set - 1: a host list that drifted from the kernel's parameters fails here, not in a launch
-// that reads the wrong buffers. Fewer parameters than that already failed in clSetKernelArg.
-// Without access to the cl_kernel (for clGetKernelInfo's CL_KERNEL_NUM_ARGS), this asks
-// clSetKernelArg for argument `set`: CL_INVALID_ARG_INDEX exactly when there is none.
-void checkArgCount(ocl::Kernel& kernel, const char* name, cl_uint set) {
-    bool more = true;
-    try {
-        kernel.arg(set, (cl_mem) nullptr);
-    } catch (const ocl::Error& e) {
-        more = e.code() != CL_INVALID_ARG_INDEX;
-    }
-    if (more)
-        throw std::logic_error(std::string(name) + " declares more than the " + std::to_string(set) +
-                               " arguments the host sets: the kernel's parameters and the host's list disagree");
+// Throws unless `kernel` declares exactly the `set` arguments the host set: a host list that
+// drifted from the kernel's parameters fails here, not in a launch that reads the wrong buffers.
+void checkArgCount(const ocl::Kernel& kernel, const char* name, cl_uint set) {
+    cl_uint declared = kernel.argCount();
+    if (declared != set)
+        throw std::logic_error(std::string(name) + " declares " + std::to_string(declared) + " arguments but the host sets " +
+                               std::to_string(set) + ": the kernel's parameters and the host's list disagree");
 }
 
 }  // namespace
