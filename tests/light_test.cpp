@@ -326,6 +326,12 @@ TEST(Light, SelectionFollowsPower) {
     for (uint32_t i = 0; i < count; ++i) expct[i] = a.lights[i].select_pdf * N;
     test::Chi2Result r = test::chi2Test(obs, expct);
     EXPECT_GT(r.pValue, kAlpha) << "chi2 " << r.statistic;
+    // Negative control: the harness must have the power to see a pdf 2% off (a shift of 0.004 of
+    // the probability between two lights: 4200 picks, about 9 standard deviations at N = 10^6).
+    std::vector<double> wrong = expct;
+    wrong[0] *= 1.02;
+    wrong[1] -= expct[0] * 0.02;
+    EXPECT_LT(test::chi2Test(obs, wrong).pValue, 1e-6) << "the chi-square test accepted a wrong pdf";
 }
 
 }  // namespace kettle

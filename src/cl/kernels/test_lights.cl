@@ -52,7 +52,8 @@ KETTLE_KERNEL void test_light_pdf(__global const RenderParams* params KETTLE_SCE
     out[i] = (float4)(0.0f);
 }
 
-// Light selection: out[i] = chosen index for u = (i + 0.5) / count jittered by the hash.
+// Light selection: out[i] = the index light_select picks for one hashed uniform number (work item
+// i, sample 0, `seed`); only the cdf and count of the LightSet are read.
 KETTLE_KERNEL void test_light_select(__global const float* light_cdf, uint light_count, uint seed,
                                 __global uint* out, uint count) {
     uint i = get_global_id(0);
