@@ -100,6 +100,14 @@ if(KETTLE_BUILD_TESTS)
   # A bounded fuzz run of the scene parser and the PLY reader (libFuzzer, clang, own build folder).
   add_test(NAME Fuzz.SceneParserAndPlyReader30s COMMAND ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzzers.sh 30)
   set_tests_properties(Fuzz.SceneParserAndPlyReader30s PROPERTIES TIMEOUT 900)
+  # Oclgrind guard (tests/oclgrind): small launches of every test/probe kernel and a tiny render
+  # under Oclgrind's memory, race and API checks; skipped (77) when oclgrind is not installed.
+  add_executable(kettle_oclgrind_cases ${PROJECT_SOURCE_DIR}/tests/oclgrind/kernel_cases.cpp)
+  target_link_libraries(kettle_oclgrind_cases PRIVATE kettle_core)
+  add_dependencies(kettle_oclgrind_cases kettle)
+  add_test(NAME Oclgrind.KernelsAndTinyRender
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/oclgrind/run_oclgrind.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(Oclgrind.KernelsAndTinyRender PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
   gtest_discover_tests(kettle_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/kernel-cache")
 endif()

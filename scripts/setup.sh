@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 packages=(cmake g++ make pkg-config
           pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo
           libopenimageio-dev libglm-dev libembree-dev libcli11-dev libgtest-dev
-          clang libclang-rt-dev)  # clang: the fuzz test (tests/fuzz)
+          clang libclang-rt-dev   # clang: the fuzz test (tests/fuzz)
+          oclgrind)               # the Oclgrind guard (tests/oclgrind)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
