@@ -17,7 +17,9 @@ case "${1:-}" in
       command -v python3 >/dev/null || { echo "intel-opencl: python3 is needed" >&2; exit 1; }
       python3 -m venv "$venv" 2>/dev/null || {
         echo "intel-opencl: python3 -m venv failed (Debian: apt-get install python3-venv)" >&2; exit 1; }
-      "$venv/bin/pip" install --quiet --disable-pip-version-check intel-opencl-rt intel-cmplr-lib-rt
+      # Pinned: the versions kettle was tested with, and whose vectoriser fault
+      # kernels/repro_intel_vectorizer.cl reproduces.
+      "$venv/bin/pip" install --quiet --disable-pip-version-check intel-opencl-rt==2026.2.0 intel-cmplr-lib-rt==2026.2.1
     fi
     mkdir -p "$dir/vendors"
     echo "$venv/lib/libintelocl.so" > "$dir/vendors/intel.icd"

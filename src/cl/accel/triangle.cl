@@ -6,8 +6,6 @@
 
 #include "shared/types.h"
 
-// File scope, where OpenCL C allows it (inside a function body its effect is unspecified).
-#pragma OPENCL FP_CONTRACT OFF
 
 // Per-ray shear, computed once per ray: the axis kz where |d| is largest becomes z, and
 // permute() moves a vector's (kx, ky, kz) components into (x, y, z) with two vector selects.
@@ -36,6 +34,9 @@ static inline RayShear ray_shear_make(float3 o, float3 d) {
 // Intersects [tmin, *tmax). On a hit, shrinks *tmax and returns barycentrics of v1, v2.
 static inline bool triangle_intersect(const RayShear* s, float tmin, float* tmax, float3 p0, float3 p1,
                                float3 p2, float* out_b1, float* out_b2) {
+    // At the start of the body it covers this function only (C99 7.12.2); at file scope it would
+    // stay in force for every file included after this one and change their rounding.
+#pragma OPENCL FP_CONTRACT OFF
     // No fused multiply-add here: the edge functions must be exact negatives of each other for
     // the two triangles that share an edge, and the sheared vertices the same for both. Every
     // product is its own statement: C99 (and so OpenCL C) contracts a * b - c into an fma only
