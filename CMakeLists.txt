@@ -53,6 +53,8 @@ file(GLOB KETTLE_CORE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/host/accel/*.cpp
      ${PROJECT_SOURCE_DIR}/src/host/render/*.cpp
      ${PROJECT_SOURCE_DIR}/src/host/bench/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/host/glints/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/host/reference/*.cpp
      ${PROJECT_SOURCE_DIR}/src/host/util/*.cpp)
 add_library(kettle_core STATIC ${KETTLE_CORE_SOURCES} ${KETTLE_EMBEDDED_CPP})
 target_include_directories(kettle_core PUBLIC ${PROJECT_SOURCE_DIR}/src/host ${PROJECT_SOURCE_DIR}/src/cl)

@@ -16,6 +16,7 @@
 #include "bsdf/bsdf.cl"
 #include "light/lights.cl"
 #include "texture/texture.cl"
+#include "glints/footprint.cl"
 
 // Vertices an interface material may add to a path beyond max_depth (they do not scatter, so
 // they do not count as depth; the cap keeps a ray between stacked interfaces from looping).
@@ -29,6 +30,7 @@ typedef struct {
     KETTLE_SCENE_BUFFERS(KETTLE_SCENE_VIEW_FIELD)  // nodes, tris, infos, ..., textures, texels
 #undef KETTLE_SCENE_VIEW_FIELD
     LightSet lights;
+    GlintBuffers glints;  // the GLINTS group again, as the BSDFs take it
 } SceneView;
 
 // The LIGHTS group of shared/scene_buffers.h, by name, and the light parameters of `p`.
@@ -60,6 +62,10 @@ static inline SceneView scene_view_make(__global const RenderParams* params KETT
     KETTLE_SCENE_BUFFERS(KETTLE_SCENE_VIEW_SET)
 #undef KETTLE_SCENE_VIEW_SET
     sv.lights = light_set_make(params KETTLE_SCENE_LIGHT_ARGS);
+    sv.glints.maps = glint_maps;
+    sv.glints.normals = glint_normals;
+    sv.glints.jacobians = glint_jacobians;
+    sv.glints.bounds = glint_bounds;
     return sv;
 }
 
@@ -146,11 +152,23 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         bool entering = dot(wo_world, sh.ng) > 0.0f;
         // Face the frame toward wo: every BSDF responds from both sides.
         if (!entering) { sh.ng = -sh.ng; sh.ns = -sh.ns; }
+        if (mat.normal_map >= 0) {
+            // pbrt-v4's normal map: the tangent-space normal in the frame of dp/du and ns.
+            float3 nt = texture_lookup(sc->texels, &sc->textures[mat.normal_map], sh.uv);
+            float len2 = dot(nt, nt);
+            if (len2 > 0.0f) sh.ns = frame_to_world(frame_from_normal_tangent(sh.ns, sh.dpdu), nt * rsqrt(len2));
+        }
         if (dot(wo_world, sh.ns) <= 0.0f) sh.ns = sh.ng;  // shading normal turned away: use ng
         Frame frame = frame_from_normal_tangent(sh.ns, sh.dpdu);
         float3 wo = frame_to_local(frame, wo_world);
         if (mat.reflectance_texture >= 0)  // clamped to [0, 1] like pbrt-v4's diffuse reflectance
             mat.reflectance.xyz = clamp(texture_lookup(sc->texels, &sc->textures[mat.reflectance_texture], sh.uv), 0.0f, 1.0f);
+        BsdfContext bctx = bsdf_context_none();
+        if (mat.type == MATERIAL_GLINT) {
+            bctx.glints = sc->glints;
+            bctx.glint = glint_query_for_hit(sc->glint_maps, (uint)mat.glint_map, sh.uv, sh.duvdx, sh.duvdy,
+                                             prm->glint_footprint_scale, prm->glint_footprint_mode, mat.sigma_r);
+        }
 
         // Next-event estimation: one light, chosen by select_pdf (render/scene_arrays.cpp).
         float u_select = rng_next(rng);
@@ -166,7 +184,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                 light_sample(lset, light, sh.p, u_light, &ls) && max_component(ls.radiance) > 0.0f) {
                 float3 wi = frame_to_local(frame, ls.wi);
                 float bsdf_pdf;
-                float3 f = bsdf_eval(m, wo, wi, entering, &bsdf_pdf);
+                float3 f = bsdf_eval(&bctx, m, wo, wi, entering, &bsdf_pdf);
                 // The shading and geometric normals must agree on which side the light is.
                 if (max_component(f) > 0.0f && (dot(ls.wi, sh.ng) > 0.0f) == (wi.z > 0.0f)) {
                     // Aim the shadow ray from the offset origin at the light point itself: aimed
@@ -192,7 +210,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         // Continue by sampling the BSDF.
         BsdfSample bs;
         float u_lobe = rng_next(rng);
-        if (!bsdf_sample(m, wo, entering, u_lobe, rng_next2(rng), &bs)) break;
+        if (!bsdf_sample(&bctx, m, wo, entering, u_lobe, rng_next2(rng), &bs)) break;
         float3 wi_world = frame_to_world(frame, bs.wi);
         // The shading normal may send a direction to the wrong side of the geometry: end it.
         if ((dot(wi_world, sh.ng) > 0.0f) != (bs.wi.z > 0.0f)) break;

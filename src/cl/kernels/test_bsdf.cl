@@ -17,11 +17,12 @@ KETTLE_KERNEL void test_bsdf_sample(__global const Material* material, float4 wo
     if (i >= count) return;
     const Material mat = *material;  // the BSDF takes private materials (textures resolve into them)
     const Material* m = &mat;
+    const BsdfContext ctx = bsdf_context_none();
     Rng rng = rng_make(i, 0u, seed);
     float uc = rng_next(&rng);
     float2 u = rng_next2(&rng);
     BsdfSample s;
-    bool ok = bsdf_sample(m, wo.xyz, entering != 0u, uc, u, &s);
+    bool ok = bsdf_sample(&ctx, m, wo.xyz, entering != 0u, uc, u, &s);
     out[3 * i] = ok ? (float4)(s.wi, s.pdf) : (float4)(0.0f);
     out[3 * i + 1] = ok ? (float4)(s.weight, 1.0f) : (float4)(0.0f);
     out[3 * i + 2] = ok ? (float4)(s.eta, s.is_transmission ? 1.0f : 0.0f, s.is_delta ? 1.0f : 0.0f,
@@ -35,9 +36,10 @@ KETTLE_KERNEL void test_bsdf_eval(__global const Material* material, __global co
     if (i >= count) return;
     const Material mat = *material;  // the BSDF takes private materials (textures resolve into them)
     const Material* m = &mat;
+    const BsdfContext ctx = bsdf_context_none();
     float pdf;
     float4 wo = dirs[2 * i];
-    float3 f = bsdf_eval(m, wo.xyz, dirs[2 * i + 1].xyz, wo.w != 0.0f, &pdf);
+    float3 f = bsdf_eval(&ctx, m, wo.xyz, dirs[2 * i + 1].xyz, wo.w != 0.0f, &pdf);
     out[i] = (float4)(f, pdf);
 }
 
@@ -48,8 +50,9 @@ KETTLE_KERNEL void test_bsdf_eval_wo(__global const Material* material, float4 w
     if (i >= count) return;
     const Material mat = *material;  // the BSDF takes private materials (textures resolve into them)
     const Material* m = &mat;
+    const BsdfContext ctx = bsdf_context_none();
     float pdf;
-    float3 f = bsdf_eval(m, wo.xyz, wi[i].xyz, entering != 0u, &pdf);
+    float3 f = bsdf_eval(&ctx, m, wo.xyz, wi[i].xyz, entering != 0u, &pdf);
     out[i] = (float4)(f, pdf);
 }
 
@@ -63,13 +66,14 @@ KETTLE_KERNEL void test_bsdf_albedo(__global const Material* material, float4 wo
     if (i >= count) return;
     const Material mat = *material;  // the BSDF takes private materials (textures resolve into them)
     const Material* m = &mat;
+    const BsdfContext ctx = bsdf_context_none();
     float sum_r = 0.0f, sum_t = 0.0f, sum_te = 0.0f, sum_e2 = 0.0f, n_t = 0.0f, n_fail = 0.0f;
     for (uint j = 0; j < per_item; ++j) {
         Rng rng = rng_make(i, j, seed);
         float uc = rng_next(&rng);
         float2 u = rng_next2(&rng);
         BsdfSample s;
-        if (!bsdf_sample(m, wo.xyz, entering != 0u, uc, u, &s)) { n_fail += 1.0f; continue; }
+        if (!bsdf_sample(&ctx, m, wo.xyz, entering != 0u, uc, u, &s)) { n_fail += 1.0f; continue; }
         float w = s.weight.x, e = w;
         if (s.is_transmission) {
             e = w * s.eta * s.eta;

@@ -9,6 +9,9 @@
 #include <cstdint>
 namespace kettle::dev {
 typedef uint32_t uint;
+struct alignas(8) float2 {
+    float x, y;
+};
 struct alignas(16) float4 {
     float x, y, z, w;
 };

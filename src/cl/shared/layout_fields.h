@@ -10,7 +10,10 @@
     SIZE(TriangleInfo) OFFSET(TriangleInfo, i1) OFFSET(TriangleInfo, material)                   \
     SIZE(Vertex) OFFSET(Vertex, uv)                                                              \
     SIZE(Material) OFFSET(Material, eta) OFFSET(Material, k) OFFSET(Material, alpha_x)           \
-    OFFSET(Material, alpha_y) OFFSET(Material, type)                                             \
+    OFFSET(Material, alpha_y) OFFSET(Material, type) OFFSET(Material, normal_map)                \
+    OFFSET(Material, glint_map) OFFSET(Material, sigma_r)                                        \
+    SIZE(GlintMap) OFFSET(GlintMap, level_count) OFFSET(GlintMap, level_offset)                  \
+    OFFSET(GlintMap, level_width) OFFSET(GlintMap, level_height)                                 \
     SIZE(Light) OFFSET(Light, emission) OFFSET(Light, p1) OFFSET(Light, p2) OFFSET(Light, type)  \
     OFFSET(Light, select_pdf) OFFSET(Light, area)                                                \
     SIZE(TextureInfo) OFFSET(TextureInfo, width) OFFSET(TextureInfo, uscale)                     \
@@ -25,6 +28,7 @@
     OFFSET(RenderParams, pixel_begin)                                                            \
     OFFSET(RenderParams, filter_cdf_x) OFFSET(RenderParams, filter_cdf_y)                        \
     OFFSET(RenderParams, filter_integral_x) OFFSET(RenderParams, filter_integral_y)              \
+    OFFSET(RenderParams, glint_footprint_scale) OFFSET(RenderParams, glint_footprint_mode)       \
     SIZE(RayRecord) OFFSET(RayRecord, direction)                                                 \
     SIZE(HitRecord) OFFSET(HitRecord, prim) OFFSET(HitRecord, b2)
 

@@ -8,7 +8,7 @@
 //   type    element type, as OpenCL C spells it (the host checks SceneArrays' vector holds it)
 //   name    the kernel parameter, SceneView field and host SceneBuffers member
 //   arrays  the SceneArrays member the host uploads (src/host/render/scene_arrays.h)
-//   group   GEOMETRY, MATERIALS, TEXTURES: a SceneView field; LIGHTS: goes into the SceneView's
+//   group   GEOMETRY, MATERIALS, TEXTURES, GLINTS: a SceneView field; LIGHTS: goes into the SceneView's
 //           LightSet through light_set_make instead. The host's memory report sums by group.
 #ifndef KETTLE_SHARED_SCENE_BUFFERS_H
 #define KETTLE_SHARED_SCENE_BUFFERS_H
@@ -27,17 +27,23 @@
     X(float4, env_texels, environment.texels, LIGHTS)                                       \
     X(float, env_dist, environment.distribution, LIGHTS)                                    \
     X(TextureInfo, textures, textures, TEXTURES)                                            \
-    X(float4, texels, texels, TEXTURES)
+    X(float4, texels, texels, TEXTURES)                                                     \
+    X(GlintMap, glint_maps, glints.maps, GLINTS)                                            \
+    X(float2, glint_normals, glints.normals, GLINTS)                                        \
+    X(float4, glint_jacobians, glints.jacobians, GLINTS)                                    \
+    X(float4, glint_bounds, glints.bounds, GLINTS)
 
 // KETTLE_SCENE_IN_VIEW_<group>(...): its arguments for the groups kept as SceneView fields,
 // nothing for the others; KETTLE_SCENE_IN_LIGHTS_<group>(...) the other way round.
 #define KETTLE_SCENE_IN_VIEW_GEOMETRY(...) __VA_ARGS__
 #define KETTLE_SCENE_IN_VIEW_MATERIALS(...) __VA_ARGS__
 #define KETTLE_SCENE_IN_VIEW_TEXTURES(...) __VA_ARGS__
+#define KETTLE_SCENE_IN_VIEW_GLINTS(...) __VA_ARGS__
 #define KETTLE_SCENE_IN_VIEW_LIGHTS(...)
 #define KETTLE_SCENE_IN_LIGHTS_GEOMETRY(...)
 #define KETTLE_SCENE_IN_LIGHTS_MATERIALS(...)
 #define KETTLE_SCENE_IN_LIGHTS_TEXTURES(...)
+#define KETTLE_SCENE_IN_LIGHTS_GLINTS(...)
 #define KETTLE_SCENE_IN_LIGHTS_LIGHTS(...) __VA_ARGS__
 
 #ifdef KETTLE_DEVICE

@@ -51,6 +51,7 @@ typedef struct {
 #define MATERIAL_CONDUCTOR 1u
 #define MATERIAL_DIELECTRIC 2u
 #define MATERIAL_INTERFACE 3u  // no scattering: the ray passes through unchanged
+#define MATERIAL_GLINT 4u      // conductor whose NDF is the P-NDF of a normal map (glints/)
 
 typedef struct {
     float4 reflectance;  // diffuse albedo (rgb)
@@ -61,7 +62,44 @@ typedef struct {
     float alpha_y;       // GGX alpha along dp/dv
     uint type;           // MATERIAL_*
     int reflectance_texture;  // diffuse: index of an image texture replacing reflectance, or -1
+    int normal_map;      // diffuse, conductor: texture of tangent-space normals (xyz, not rgb)
+                         // that replaces the shading normal (pbrt-v4's "normalmap"), or -1
+    int glint_map;       // glint: index into glint_maps
+    float sigma_r;       // glint: intrinsic roughness (std. dev. on the projected disk)
+    uint pad0;
 } Material;
+
+// A glint normal map as Gaussian position-normal elements (Yan et al. 2016), one per texel, and
+// the min/max pyramid the query prunes with (host: glints/glint_map.cpp; device: glints/).
+// Texel space: (U, V) = (u * width, v * height); element (x, y) sits at (x + 0.5, y + 0.5) with
+// y counted UP from the bottom row of the image. Elements are stored in that (y up) order.
+#define GLINT_LEAF_SIZE 4      // texels per side of a level-0 pyramid block
+#define GLINT_MAX_LEVELS 16
+// Element spatial std. dev. in texels. Not the paper's FWHM = 1 texel (0.4247): the lattice's
+// normalisation ripple sum_i N(u; u_i, sigma_h^2) = 1 +- 2 exp(-2 pi^2 sigma_h^2) per axis is 5.7%
+// there, and in the glint regime (sigma_r < |J| x 1 texel) each s sees the ripple at one point
+// (no footprint averages it out): D then ripples by +-11%. At 0.7 texel it is +-1.3e-4 per axis.
+#define GLINT_SIGMA_H 0.7f
+// Truncation of the Gaussians, in standard deviations. GLINT_WINDOW_SIGMAS: the query window
+// (elements whose spatial weight is below exp(-25/2) = 3.7e-6 of the peak are left out).
+// GLINT_PRUNE_SIGMAS: the elements' normal bounds (spatial reach) and the normal-space test
+// against s (sigma_r); a pruned element's term is below exp(-18) = 1.5e-8 of its peak, so the
+// pruned sum equals the full one to ~1e-6 of D's peak (tests/glint_test.cpp).
+#define GLINT_WINDOW_SIGMAS 5.0f
+#define GLINT_PRUNE_SIGMAS 6.0f
+// Footprints (texels): GLINT_FOOTPRINT_MIN_SIGMA^2 I is added to every footprint (it damps the
+// element lattice's normalisation ripple to < 1e-3, glints.md); the largest standard deviation is
+// capped at GLINT_FOOTPRINT_MAX_SIGMA so a query's cost stays bounded (glints/footprint.cl).
+#define GLINT_FOOTPRINT_MIN_SIGMA 0.5f
+#define GLINT_FOOTPRINT_MAX_SIGMA 16.0f
+typedef struct {
+    uint element_offset;  // first element in glint_normals / glint_jacobians
+    uint width, height;   // texels
+    uint level_count;     // pyramid levels: 0 = GLINT_LEAF_SIZE^2 blocks, the last is 1 x 1
+    uint level_offset[GLINT_MAX_LEVELS];  // first node of each level in glint_bounds
+    uint level_width[GLINT_MAX_LEVELS];   // nodes per row and column of each level
+    uint level_height[GLINT_MAX_LEVELS];
+} GlintMap;
 
 #define LIGHT_POINT 0u
 #define LIGHT_DISTANT 1u
@@ -141,8 +179,13 @@ typedef struct {
     float filter_integral_y;
     uint pixel_begin;       // this launch covers pixels [pixel_begin, pixel_end)
     uint pixel_end;
-    uint pad0, pad1;
+    float glint_footprint_scale;  // footprint covariance per pixel-differential outer product
+                                  // (1 / (12 spp): a sub-pixel box's variance, glints/footprint.cl)
+    uint glint_footprint_mode;    // GLINT_FOOTPRINT_*
 } RenderParams;
+
+#define GLINT_FOOTPRINT_FULL 0u  // covariance from both differentials
+#define GLINT_FOOTPRINT_AXES 1u  // the seed's two-axis approximation
 
 #define MIS_BOTH 0u        // next-event estimation and BSDF sampling, power heuristic
 #define MIS_LIGHT_ONLY 1u  // lights only through next-event estimation

@@ -68,7 +68,8 @@ void checkDeviceLimits(const ocl::DeviceInfo& dev, const Scene& scene, const Sce
     if (total > dev.globalMemory)
         throw std::runtime_error("the scene needs " + mib(total) + " of device memory (geometry and BVH " + mib(b.GEOMETRY) +
                                  ", materials " + mib(b.MATERIALS) + ", lights and environment " + mib(b.LIGHTS) +
-                                 ", textures " + mib(b.TEXTURES) + ", film " + mib(film) + "); " + dev.deviceName +
+                                 ", textures " + mib(b.TEXTURES) + ", glint elements " + mib(b.GLINTS) + ", film " +
+                                 mib(film) + "); " + dev.deviceName +
                                  " has " + mib(dev.globalMemory));
 }
 
@@ -153,6 +154,10 @@ dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays
         p.env_world_from_light[r] = f4(worldFromLight[r]);  // glm: [r] is column r
     }
     p.mis_mode = MIS_BOTH;
+    // Each sample's glint footprint is a sub-pixel of the Sampler's pixelsamples (not --spp, so
+    // a resumed or longer render keeps the footprints, and its images, of the shorter one).
+    p.glint_footprint_scale = 1.0f / (12.0f * (float)std::max(1, scene.sampler.pixelSamples));
+    p.glint_footprint_mode = GLINT_FOOTPRINT_FULL;
 
     const SceneFilter& f = scene.filter;
     p.filter_type = f.type == SceneFilter::Type::Box ? FILTER_BOX : FILTER_GAUSSIAN;
@@ -203,6 +208,7 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
     dev::RenderParams params = makeRenderParams(scene_, arrays_);
     params.seed = options.seed;
     params.mis_mode = options.misMode;
+    params.glint_footprint_mode = options.glintFootprintMode;
     const size_t pixels = (size_t)params.width * params.height;
 
     ocl::Buffer paramBuf(ctx_, sizeof(params), &params, CL_MEM_READ_ONLY);

@@ -1,5 +1,6 @@
 #include "render/scene_arrays.h"
 
+#include "glints/glint_map.h"
 #include "scene/spectrum.h"
 
 #include <chrono>
@@ -152,6 +153,59 @@ void buildTextures(SceneArrays& out, const Scene& scene) {
     }
 }
 
+// A normal map as an image texture whose texels are the unit normals themselves (bilinear in the
+// normals, then normalised: pbrt-v4 interpolates 2 rgb - 1, the same up to the normalisation).
+int appendNormalMapTexture(SceneArrays& out, const SceneNormalMap& map) {
+    dev::TextureInfo info{};
+    info.offset = (uint32_t)out.texels.size();
+    info.width = (uint32_t)map.width;
+    info.height = (uint32_t)map.height;
+    info.uscale = info.vscale = 1.0f;
+    out.textures.push_back(info);
+    for (size_t i = 0; i + 2 < map.normals.size(); i += 3)
+        out.texels.push_back({map.normals[i], map.normals[i + 1], map.normals[i + 2], 0.0f});
+    return int(out.textures.size() - 1);
+}
+
+dev::Material deviceMaterial(SceneArrays& out, const Scene& scene, const SceneMaterial& m,
+                             std::vector<int>& normalTexture, std::vector<int>& glintMap) {
+    dev::Material d{};
+    d.reflectance = f4(m.reflectance);
+    d.eta = f4(m.eta);
+    d.k = f4(m.k);
+    d.alpha_x = m.alphaX;
+    d.alpha_y = m.alphaY;
+    d.reflectance_texture = m.reflectanceTexture;
+    d.normal_map = -1;
+    d.glint_map = -1;
+    d.sigma_r = m.sigmaR;
+    switch (m.type) {
+        case SceneMaterial::Type::Diffuse: d.type = MATERIAL_DIFFUSE; break;
+        case SceneMaterial::Type::Conductor: d.type = MATERIAL_CONDUCTOR; break;
+        case SceneMaterial::Type::Dielectric: d.type = MATERIAL_DIELECTRIC; d.eta.x = m.dielectricEta; break;
+        case SceneMaterial::Type::Interface: d.type = MATERIAL_INTERFACE; break;
+        case SceneMaterial::Type::Glint: d.type = MATERIAL_GLINT; break;
+    }
+    if (m.normalMap < 0) return d;
+    const SceneNormalMap& map = scene.normalMaps[size_t(m.normalMap)];
+    if (m.type == SceneMaterial::Type::Glint) {
+        // The glint's normal map is its NDF, not a shading normal.
+        int& g = glintMap[size_t(m.normalMap)];
+        if (g < 0) g = glints::appendGlintMap(out.glints, map);
+        d.glint_map = g;
+        if (m.smithFromMap) {
+            glm::vec2 a = glints::smithAlphaFromSlopes(map);
+            d.alpha_x = a.x;
+            d.alpha_y = a.y;
+        }
+    } else {
+        int& t = normalTexture[size_t(m.normalMap)];
+        if (t < 0) t = appendNormalMapTexture(out, map);
+        d.normal_map = t;
+    }
+    return d;
+}
+
 }  // namespace
 
 SceneArrays flattenScene(const Scene& scene, const BvhBuildOptions& options) {
@@ -184,26 +238,14 @@ SceneArrays flattenScene(const Scene& scene, const BvhBuildOptions& options) {
     }
     buildAccel(out, positions, infos, options);
 
-    for (const SceneMaterial& m : scene.materials) {
-        dev::Material d{};
-        d.reflectance = f4(m.reflectance);
-        d.eta = f4(m.eta);
-        d.k = f4(m.k);
-        d.alpha_x = m.alphaX;
-        d.alpha_y = m.alphaY;
-        d.reflectance_texture = m.reflectanceTexture;
-        switch (m.type) {
-            case SceneMaterial::Type::Diffuse: d.type = MATERIAL_DIFFUSE; break;
-            case SceneMaterial::Type::Conductor: d.type = MATERIAL_CONDUCTOR; break;
-            case SceneMaterial::Type::Dielectric: d.type = MATERIAL_DIELECTRIC; d.eta.x = m.dielectricEta; break;
-            case SceneMaterial::Type::Interface: d.type = MATERIAL_INTERFACE; break;
-        }
-        out.materials.push_back(d);
-    }
-    if (out.materials.empty()) out.materials.push_back(dev::Material{{0.5f, 0.5f, 0.5f, 0}, {}, {}, 0, 0, MATERIAL_DIFFUSE, -1});
+    buildTextures(out, scene);  // before the normal maps, which append textures of their own
+    std::vector<int> normalTexture(scene.normalMaps.size(), -1), glintMap(scene.normalMaps.size(), -1);
+    for (const SceneMaterial& m : scene.materials)
+        out.materials.push_back(deviceMaterial(out, scene, m, normalTexture, glintMap));
+    if (out.materials.empty())
+        out.materials.push_back(dev::Material{{0.5f, 0.5f, 0.5f, 0}, {}, {}, 0, 0, MATERIAL_DIFFUSE, -1, -1, -1, 0, 0});
 
     buildLights(out, scene, positions);
-    buildTextures(out, scene);
     return out;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "accel/bvh_builder.h"
+#include "glints/glint_map.h"
 #include "render/environment.h"
 #include "scene/scene.h"
 #include "shared/types.h"
@@ -29,7 +30,8 @@ struct SceneArrays {
     EnvironmentArrays environment;           // the image of the infinite light, if any
     glm::mat3 envLightFromWorld{1.0f};
     std::vector<dev::TextureInfo> textures;
-    std::vector<dev::float4> texels;         // all textures' texels
+    std::vector<dev::float4> texels;         // all textures' texels (normal maps: unit normals)
+    glints::GlintArrays glints;              // the glint materials' elements and pyramids
     float sceneRadius = 1.0f;                // bounding sphere of the geometry (light power)
     int bvhDepth = 0;
     double bvhSeconds = 0.0;

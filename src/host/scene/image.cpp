@@ -60,6 +60,7 @@ RgbImage readRgbImage(const std::string& path, ImageEncoding encoding, const Sou
     RgbImage img;
     img.width = spec.width;
     img.height = spec.height;
+    img.channels = spec.nchannels;
     const OIIO::TypeDesc::BASETYPE base = OIIO::TypeDesc::BASETYPE(spec.format.basetype);
     img.isFloat = base == OIIO::TypeDesc::HALF || base == OIIO::TypeDesc::FLOAT || base == OIIO::TypeDesc::DOUBLE;
     const bool decode = !img.isFloat && encoding == ImageEncoding::SRGB;

@@ -18,6 +18,7 @@ struct RgbImage {
     int width = 0, height = 0;
     std::vector<float> rgb;  // row-major from the top row as stored, 3 floats per texel
     bool isFloat = false;    // the file held float pixels (so `encoding` did not apply)
+    int channels = 0;        // channels in the file (grey, grey + alpha, RGB, RGBA, ...)
 };
 
 // More texels than this is a typo or an attack (2^28 texels is already 3 GiB of floats).

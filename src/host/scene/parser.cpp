@@ -26,6 +26,7 @@
 
 #include "scene/file_io.h"
 #include "scene/image.h"
+#include "scene/normal_map.h"
 #include "scene/params.h"
 #include "scene/ply.h"
 #include "scene/shapes.h"
@@ -493,6 +494,14 @@ private:
             if (it == textures_.end()) failAt(p.loc, "undefined texture " + inQuotes(p.name));
             scene_.materials[p.material].reflectanceTexture = it->second;
         }
+        // A glint's footprint lives in texture space: pbrt's per-triangle default uv would tile the
+        // map once per triangle.
+        for (const SceneMesh& m : scene_.meshes) {
+            const SceneMaterial& mat = scene_.materials[size_t(m.material)];
+            if (mat.type == SceneMaterial::Type::Glint && m.uvs.empty())
+                failAt(m.loc, "the shape has no \"uv\" but its material (" + mat.loc.str() +
+                                  ") is \"glint\": glints need texture coordinates");
+        }
         // pbrt-v4 makes no area light for a shape with the "interface" material: it has no surface.
         for (SceneMesh& m : scene_.meshes) {
             if (scene_.materials[size_t(m.material)].type != SceneMaterial::Type::Interface) continue;
@@ -527,21 +536,60 @@ private:
 
     // The callers append the result to Scene::materials at once: a pending texture reference
     // records that index.
+    // Fresnel of a conductor: "rgb reflectance", or "spectrum eta" and "spectrum k" (default copper),
+    // as pbrt-v4's conductor reads them.
+    static void readConductorFresnel(ParamList& ps, SceneMaterial& m) {
+        if (ps.has("reflectance") && (ps.has("eta") || ps.has("k")))
+            ps.fail("reflectance", describeOf(ps, "reflectance") + ": give either reflectance or eta and k, not both");
+        if (std::optional<glm::vec3> r = ps.getSpectrum("reflectance", SpectrumUse::Albedo)) {
+            // pbrt-v4: the eta = 1 conductor whose normal-incidence Fresnel reflectance is r.
+            m.eta = glm::vec3(1.0f);
+            for (int c = 0; c < 3; ++c) {
+                float rc = std::clamp((*r)[c], 0.0f, 0.9999f);
+                m.k[c] = 2.0f * std::sqrt(rc) / std::sqrt(1.0f - rc);
+            }
+        } else {
+            m.eta = ps.getSpectrum("eta", SpectrumUse::Unbounded).value_or(*namedSpectrumRGB("metal-Cu-eta"));
+            m.k = ps.getSpectrum("k", SpectrumUse::Unbounded).value_or(*namedSpectrumRGB("metal-Cu-k"));
+        }
+    }
+
+    // "string normalmap": read once per file (materials naming the same file share it).
+    int normalMap(const std::string& file, const SourceLoc& loc) {
+        const std::string path = resolve(file);
+        auto it = normalMaps_.find(path);
+        if (it != normalMaps_.end()) return it->second;
+        SceneNormalMap map = readNormalMap(path, loc);
+        if (map.repaired)
+            scene_.warnings.push_back(loc.str() + ": normal map " + inQuotes(path) + ": " +
+                                      std::to_string(map.repaired) + " of " +
+                                      std::to_string(size_t(map.width) * size_t(map.height)) +
+                                      " texels were NaN/Inf, zero-length or below the surface; replaced by (0, 0, 1)");
+        normalMaps_[path] = int(scene_.normalMaps.size());
+        scene_.normalMaps.push_back(std::move(map));
+        return normalMaps_[path];
+    }
+
+    // The callers append the result to Scene::materials at once: a pending texture reference
+    // records that index.
     SceneMaterial makeMaterial(const std::string& type, const SourceLoc& typeLoc, ParamList& ps) {
-        if (!contains({"diffuse", "conductor", "dielectric", "interface"}, type)) {
+        if (!contains({"diffuse", "conductor", "dielectric", "interface", "glint"}, type)) {
             std::string kind = contains({"coateddiffuse", "coatedconductor", "thindielectric", "diffusetransmission",
                                          "hair", "measured", "mix", "subsurface"},
                                         type)
                                    ? "unsupported "
                                    : "unknown ";
-            failAt(typeLoc, kind + "material " + inQuotes(type) + " (supported: diffuse, conductor, dielectric, interface)");
+            failAt(typeLoc, kind + "material " + inQuotes(type) +
+                                " (supported: diffuse, conductor, dielectric, interface, glint)");
         }
-        ps.reject("normalmap", "normal maps are not supported yet");
+        if (type == "dielectric" || type == "interface")
+            ps.reject("normalmap", "normal maps are supported on diffuse, conductor and glint materials");
         for (const Param& p : ps.params())
             if (p.type == ParamType::Texture && !(type == "diffuse" && p.name == "reflectance"))
                 failAt(p.loc, "textures are only supported for diffuse reflectance (" + ps.describe(p) + ")");
 
         SceneMaterial m;
+        m.loc = typeLoc;
         if (type == "diffuse") {
             m.type = SceneMaterial::Type::Diffuse;
             const Param* r = ps.find("reflectance");
@@ -555,19 +603,16 @@ private:
             }
         } else if (type == "conductor") {
             m.type = SceneMaterial::Type::Conductor;
-            if (ps.has("reflectance") && (ps.has("eta") || ps.has("k")))
-                ps.fail("reflectance", describeOf(ps, "reflectance") + ": give either reflectance or eta and k, not both");
-            if (std::optional<glm::vec3> r = ps.getSpectrum("reflectance", SpectrumUse::Albedo)) {
-                // pbrt-v4: the eta = 1 conductor whose normal-incidence Fresnel reflectance is r.
-                m.eta = glm::vec3(1.0f);
-                for (int c = 0; c < 3; ++c) {
-                    float rc = std::clamp((*r)[c], 0.0f, 0.9999f);
-                    m.k[c] = 2.0f * std::sqrt(rc) / std::sqrt(1.0f - rc);
-                }
-            } else {
-                m.eta = ps.getSpectrum("eta", SpectrumUse::Unbounded).value_or(*namedSpectrumRGB("metal-Cu-eta"));
-                m.k = ps.getSpectrum("k", SpectrumUse::Unbounded).value_or(*namedSpectrumRGB("metal-Cu-k"));
-            }
+            readConductorFresnel(ps, m);
+            readRoughness(ps, m);
+        } else if (type == "glint") {
+            m.type = SceneMaterial::Type::Glint;
+            readConductorFresnel(ps, m);
+            if (!ps.has("normalmap")) failAt(typeLoc, "material \"glint\" needs a \"string normalmap\" parameter");
+            m.sigmaR = ps.getFloat("sigma_r", 0.005f);
+            if (!(m.sigmaR > 0.0f) || !std::isfinite(m.sigmaR) || m.sigmaR > 1.0f)
+                ps.fail("sigma_r", describeOf(ps, "sigma_r") + " must be in (0, 1] (typical 0.001-0.01)");
+            m.smithFromMap = !ps.has("roughness") && !ps.has("uroughness") && !ps.has("vroughness");
             readRoughness(ps, m);
         } else if (type == "dielectric") {
             m.type = SceneMaterial::Type::Dielectric;
@@ -583,7 +628,10 @@ private:
         } else {
             m.type = SceneMaterial::Type::Interface;
         }
-        ps.checkAllUsed();
+        std::optional<std::string> normalFile = ps.getString("normalmap");
+        SourceLoc normalLoc = normalFile ? ps.find("normalmap")->valueLoc(0) : SourceLoc{};
+        ps.checkAllUsed();  // before the (slow) normal map read
+        if (normalFile) m.normalMap = normalMap(*normalFile, normalLoc);
         return m;
     }
 
@@ -898,6 +946,7 @@ private:
     bool inWorld_ = false;
     SourceLoc worldBeginLoc_;
     std::map<std::string, int> namedMaterials_;
+    std::map<std::string, int> normalMaps_;  // resolved path -> index into Scene::normalMaps
     std::map<std::string, SourceLoc> namedMaterialLocs_;
     std::vector<std::pair<std::string, SourceLoc>> namedRefs_;  // NamedMaterial before definition
     std::vector<std::pair<size_t, int>> pendingMeshes_;         // (mesh, namedRefs_ index)

@@ -75,9 +75,23 @@ struct SceneTexture {
     SourceLoc loc;
 };
 
+// A tangent-space normal map ("string normalmap"): pbrt-v4's convention, linear RGB,
+// n = normalize(2 rgb - 1), x along dp/du, y along dp/dv. Shared by the materials naming the
+// same file.
+struct SceneNormalMap {
+    std::string filename;          // resolved path, for messages
+    int width = 0, height = 0;
+    std::vector<float> normals;    // unit xyz, z > 0, row-major from the top row (v = 1 at the top)
+    size_t repaired = 0;           // texels whose normal was NaN/Inf, zero-length or not above the
+                                   // surface (z <= 0), replaced by (0, 0, 1) (with a warning)
+    SourceLoc loc;                 // the first material that named it
+};
+
 struct SceneMaterial {
     // Interface: no scattering, the ray passes straight through (a boundary between media).
-    enum class Type { Diffuse, Conductor, Dielectric, Interface };
+    // Glint: a conductor whose microfacet distribution is the position-normal distribution of
+    // its normal map over each pixel's footprint (Yan et al. 2016).
+    enum class Type { Diffuse, Conductor, Dielectric, Interface, Glint };
     Type type = Type::Diffuse;
     std::string name;                // named material name, or "" for anonymous
     glm::vec3 reflectance{0.5f};     // diffuse albedo
@@ -86,6 +100,11 @@ struct SceneMaterial {
     float dielectricEta = 1.5f;      // dielectric: IOR inside / outside (pbrt "float eta")
     float alphaX = 0.0f;             // GGX alpha along dp/du, after remaproughness
     float alphaY = 0.0f;             // GGX alpha along dp/dv
+    int normalMap = -1;              // index into Scene::normalMaps, or -1 (glint: always set)
+    float sigmaR = 0.005f;           // glint: intrinsic roughness
+    bool smithFromMap = false;       // glint without roughness: the Smith term's alphas come
+                                     // from the normal map's RMS slopes (render/scene_arrays.cpp)
+    SourceLoc loc;                   // the Material / MakeNamedMaterial directive
 };
 
 // A triangle mesh in world space. Spheres are tessellated into one.
@@ -137,6 +156,7 @@ struct Scene {
 
     std::vector<SceneMaterial> materials;  // materials[0] is pbrt's default diffuse 0.5
     std::vector<SceneTexture> textures;
+    std::vector<SceneNormalMap> normalMaps;
     std::vector<SceneMesh> meshes;
     std::vector<SceneLight> lights;
     std::vector<std::string> warnings;     // "file:line:col: message", for the CLI to print

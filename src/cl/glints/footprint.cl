@@ -1,0 +1,64 @@
+// The Gaussian pixel footprint a glint query integrates over, in texel space, from a hit's
+// texture-space differentials (geometry/surface.cl: exact at a camera ray's hit, the ray cone
+// past it). Rules:
+// - GLINT_FOOTPRINT_FULL: Sigma_p = scale (d_x d_x^T + d_y d_y^T), d = du/dx, du/dy in texels per
+//   pixel; scale = 1 / (12 spp): a box sub-pixel of 1/spp of the pixel's area has variance 1/12
+//   of its side squared (the paper's sub-pixel footprints; the pixel filter's jitter moves them).
+// - GLINT_FOOTPRINT_AXES: the seed project's rule: major axis along the longer differential,
+//   minor the shorter one's part perpendicular to it, each reaching two standard deviations
+//   (sigma = |d| / 2, so 3x the variance of the full rule at the same scale).
+// - A hit without differentials (zero, NaN) gets the smallest footprint.
+// - The largest standard deviation is capped at GLINT_FOOTPRINT_MAX_SIGMA (shape kept): the
+//   jittered sample positions still cover the pixel, so the capped footprint only trades noise
+//   for bounded query cost. Then GLINT_FOOTPRINT_MIN_SIGMA^2 I is added (the lattice ripple).
+#ifndef KETTLE_GLINTS_FOOTPRINT_CL
+#define KETTLE_GLINTS_FOOTPRINT_CL
+
+#include "shared/types.h"
+#include "common/math.cl"
+#include "glints/glint_ndf.cl"
+
+// (s00, s01, s11, 0) in texel^2. dx, dy: texels per pixel.
+static inline float4 glint_footprint(float2 dx, float2 dy, float scale, uint mode) {
+    if (!(isfinite(dx.x) && isfinite(dx.y) && isfinite(dy.x) && isfinite(dy.y))) dx = dy = (float2)(0.0f);
+    float s00, s01, s11;
+    if (mode == GLINT_FOOTPRINT_AXES) {
+        float2 major = dot(dx, dx) >= dot(dy, dy) ? dx : dy, minor = dot(dx, dx) >= dot(dy, dy) ? dy : dx;
+        float len2 = dot(major, major);
+        float2 perp = len2 > 0.0f ? minor - major * (dot(minor, major) / len2) : (float2)(0.0f);
+        // (|d| / 2)^2 along each axis = d d^T / 4.
+        float k = 0.25f * 12.0f * scale;
+        s00 = k * (major.x * major.x + perp.x * perp.x);
+        s01 = k * (major.x * major.y + perp.x * perp.y);
+        s11 = k * (major.y * major.y + perp.y * perp.y);
+    } else {
+        s00 = scale * (dx.x * dx.x + dy.x * dy.x);
+        s01 = scale * (dx.x * dx.y + dy.x * dy.y);
+        s11 = scale * (dx.y * dx.y + dy.y * dy.y);
+    }
+    // Largest eigenvalue, without cancellation in the discriminant.
+    float half_tr = 0.5f * (s00 + s11), half_diff = 0.5f * (s00 - s11);
+    float eig_max = half_tr + sqrt(half_diff * half_diff + s01 * s01);
+    const float cap = GLINT_FOOTPRINT_MAX_SIGMA * GLINT_FOOTPRINT_MAX_SIGMA;
+    if (eig_max > cap) {
+        float f = cap / eig_max;
+        s00 *= f; s01 *= f; s11 *= f;
+    }
+    const float floor2 = GLINT_FOOTPRINT_MIN_SIGMA * GLINT_FOOTPRINT_MIN_SIGMA;
+    return (float4)(s00 + floor2, s01, s11 + floor2, 0.0f);
+}
+
+// The query of a hit at `uv` with texture-space differentials duv/dx, duv/dy (per pixel).
+static inline GlintQuery glint_query_for_hit(__global const GlintMap* maps, uint map, float2 uv, float2 duvdx,
+                                             float2 duvdy, float scale, uint mode, float sigma_r) {
+    float2 size = (float2)((float)maps[map].width, (float)maps[map].height);
+    float2 p = uv * size;
+    // Beyond 2^30 texels the integer part does not fit (and float has no fraction left).
+    bool ok = isfinite(p.x) && isfinite(p.y) && fabs(p.x) < 1073741824.0f && fabs(p.y) < 1073741824.0f;
+    float2 fl = ok ? floor(p) : (float2)(0.0f);
+    float2 frac = ok ? p - fl : (float2)(NAN);
+    float4 sigma_p = glint_footprint(duvdx * size, duvdy * size, scale, mode);
+    return glint_query_make(map, (int2)((int)fl.x, (int)fl.y), frac, sigma_p, sigma_r);
+}
+
+#endif

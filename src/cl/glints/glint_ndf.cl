@@ -1,0 +1,191 @@
+// The glint P-NDF (Yan et al. 2016, glints.md): D(s) = sum_i a_i w_i N(s; m_i, C_i) over the
+// Gaussian position-normal elements of a normal map seen through a Gaussian pixel footprint
+// N(u; u_p, Sigma_p), in the float-robust per-element form (every term of det C_i and of the
+// quadratic form is a sum of non-negative parts: no cancellation at tiny sigma_r). The query
+// touches only the elements of a window around u_p whose normal bounds (the host's min/max
+// pyramid over texel blocks) can reach s.
+//
+// Positions are texel-space (U, V) = (u * width, v * height), elements at half-integers, y up
+// (shared/types.h). u_p is kept as an integer texel plus a fraction so offsets to elements stay
+// exact far from the origin (tiling: u ~ 1e6 texels).
+#ifndef KETTLE_GLINTS_GLINT_NDF_CL
+#define KETTLE_GLINTS_GLINT_NDF_CL
+
+#include "shared/types.h"
+#include "common/math.cl"
+
+typedef struct {
+    __global const GlintMap* maps;
+    __global const float2* normals;
+    __global const float4* jacobians;  // (dnx/dU, dnx/dV, dny/dU, dny/dV)
+    __global const float4* bounds;
+} GlintBuffers;
+
+// Everything a query shares between its elements (glint_query_make).
+typedef struct {
+    uint map;             // index into GlintBuffers.maps
+    uint valid;           // 0: NaN position or footprint: D = 0 everywhere
+    uint prune;           // 0: evaluate every element of the window (tests)
+    int2 base;            // u_p = base + frac
+    float2 frac;
+    float sigma_r;
+    float4 sigma_p;       // footprint covariance (s00, s01, s11), texel^2
+    float4 s_inv;         // S^-1 = (sigma_h^2 I + Sigma_p)^-1: (00, 01, 11)
+    float norm;           // 1 / ((2 pi)^2 sqrt(det S)): both Gaussians' constants
+    float4 k;             // K = sigma_h^2 S^-1: (00, 01, 11)
+    float4 l;             // Cholesky factor of Sigma_u = sigma_h^2 S^-1 Sigma_p: (L00, L10, L11, det L)
+    int2 lo, hi;          // window of element indices (unwrapped), inclusive
+    float mass;           // E = sum_i w_i (the P-NDF's integral over all of R^2)
+} GlintQuery;
+
+// Lower Cholesky factor of a symmetric PSD (a, b; b, c) with determinant `det` (given, so it is
+// not recomputed with cancellation): (L00, L10, L11, det L).
+static inline float4 glint_cholesky(float a, float b, float det) {
+    float l00 = sqrt(fmax(a, 0.0f));
+    float dl = sqrt(fmax(det, 0.0f));
+    if (!(l00 > 0.0f)) return (float4)(0.0f, 0.0f, 0.0f, 0.0f);
+    return (float4)(l00, b / l00, dl / l00, dl);
+}
+
+// E = sum over the lattice of N(u_p - u_i; 0, S) by Poisson summation:
+// 1 + 2 sum_k exp(-2 pi^2 k^T S k) cos(2 pi k . (u_p - 1/2)) over half the frequencies with
+// |k| <= 2 (the next are below exp(-2 pi^2 9 sigma_h^2) = 1e-14).
+static inline float glint_lattice_mass(float4 s, float2 frac) {
+    float e = 1.0f;
+    float2 x = frac - 0.5f;
+    for (int kx = 0; kx <= 2; ++kx)
+        for (int ky = -2; ky <= 2; ++ky) {
+            if (kx == 0 && ky <= 0) continue;
+            float q = s.x * kx * kx + 2.0f * s.y * kx * ky + s.z * ky * ky;
+            e += 2.0f * exp(-2.0f * PI_F * PI_F * q) * cospi(2.0f * ((float)kx * x.x + (float)ky * x.y));
+        }
+    return e;
+}
+
+// `center` = (U, V) split as base + frac by the caller; sigma_p = footprint covariance
+// (s00, s01, s11) in texel^2, any symmetric PSD (zero and rank-1 included).
+static inline GlintQuery glint_query_make(uint map, int2 base, float2 frac, float4 sigma_p, float sigma_r) {
+    GlintQuery q;
+    q.map = map;
+    q.prune = 1u;
+    q.base = base;
+    q.frac = frac;
+    q.sigma_r = sigma_r;
+    q.valid = isfinite(frac.x) && isfinite(frac.y) && isfinite(sigma_p.x) && isfinite(sigma_p.y) &&
+              isfinite(sigma_p.z) && sigma_r > 0.0f;
+    if (!q.valid) { frac = (float2)(0.5f); sigma_p = (float4)(0.0f); }
+    const float h2 = GLINT_SIGMA_H * GLINT_SIGMA_H;
+    float p00 = fmax(sigma_p.x, 0.0f), p01 = sigma_p.y, p11 = fmax(sigma_p.z, 0.0f);
+    float det_p = fmax(p00 * p11 - p01 * p01, 0.0f);
+    q.sigma_p = (float4)(p00, p01, p11, 0.0f);
+    // S = sigma_h^2 I + Sigma_p: det S = h^4 + h^2 tr + det_p, all terms >= 0.
+    float det_s = h2 * h2 + h2 * (p00 + p11) + det_p;
+    float inv_det_s = 1.0f / det_s;
+    q.s_inv = (float4)((h2 + p11) * inv_det_s, -p01 * inv_det_s, (h2 + p00) * inv_det_s, 0.0f);
+    q.norm = 1.0f / (4.0f * PI_F * PI_F * sqrt(det_s));
+    q.k = q.s_inv * h2;
+    // Sigma_u = h^2 S^-1 Sigma_p = h^2 (h^2 Sigma_p + det_p I) / det S, det Sigma_u = h^4 det_p / det S.
+    float u00 = h2 * (h2 * p00 + det_p) * inv_det_s, u01 = h2 * h2 * p01 * inv_det_s;
+    q.l = glint_cholesky(u00, u01, h2 * h2 * det_p * inv_det_s);
+    // Window: the ellipse of N(.; 0, S) at GLINT_WINDOW_SIGMAS projects to that many sqrt(S_aa).
+    float rx = GLINT_WINDOW_SIGMAS * sqrt(h2 + p00), ry = GLINT_WINDOW_SIGMAS * sqrt(h2 + p11);
+    q.lo = base + (int2)((int)ceil(frac.x - 0.5f - rx), (int)ceil(frac.y - 0.5f - ry));
+    q.hi = base + (int2)((int)floor(frac.x - 0.5f + rx), (int)floor(frac.y - 0.5f + ry));
+    q.mass = glint_lattice_mass((float4)(h2 + p00, p01, h2 + p11, 0.0f), frac);
+    return q;
+}
+
+// One element's a_i w_i N(s; m_i, C_i) without the shared constant q.norm. d = u_p - u_i.
+static inline float glint_element_term(const GlintQuery* q, float2 n, float4 j, float2 d, float2 s) {
+    float qs = q->s_inv.x * d.x * d.x + 2.0f * q->s_inv.y * d.x * d.y + q->s_inv.z * d.y * d.y;
+    float2 kd = (float2)(q->k.x * d.x + q->k.y * d.y, q->k.y * d.x + q->k.z * d.y);
+    float2 m = n + (float2)(j.x * kd.x + j.y * kd.y, j.z * kd.x + j.w * kd.y);
+    float2 v = s - m;
+    // P = J L (L lower triangular); C = sigma_r^2 I + P P^T.
+    float p00 = j.x * q->l.x + j.y * q->l.y, p01 = j.y * q->l.z;
+    float p10 = j.z * q->l.x + j.w * q->l.y, p11 = j.w * q->l.z;
+    float sr2 = q->sigma_r * q->sigma_r;
+    float tr = p00 * p00 + p01 * p01 + p10 * p10 + p11 * p11;
+    float dj = (j.x * j.w - j.y * j.z) * q->l.w;
+    float det_c = sr2 * sr2 + sr2 * tr + dj * dj;
+    // v^T C^-1 v = r^T C r / det C with r = v turned by 90 degrees; r^T C r = sr2 |r|^2 + |P^T r|^2.
+    float2 r = (float2)(-v.y, v.x);
+    float2 ptr = (float2)(p00 * r.x + p10 * r.y, p01 * r.x + p11 * r.y);
+    float qn = (sr2 * dot(v, v) + dot(ptr, ptr)) / det_c;
+    return exp(-0.5f * (qs + qn)) * rsqrt(det_c);
+}
+
+// Element box test: can element (n, j) reach s? Its normals within GLINT_PRUNE_SIGMAS spatial
+// deviations, widened by `tol` (the host's pyramid holds the same boxes before widening).
+static inline bool glint_element_reaches(float2 n, float4 j, float2 s, float tol) {
+    const float reach = GLINT_PRUNE_SIGMAS * GLINT_SIGMA_H;
+    float ex = reach * (fabs(j.x) + fabs(j.y)) + tol, ey = reach * (fabs(j.z) + fabs(j.w)) + tol;
+    return fabs(s.x - n.x) <= ex && fabs(s.y - n.y) <= ey;
+}
+
+static inline int glint_floor_div(int a, int b) {
+    int d = a / b;
+    return (a % b != 0 && ((a < 0) != (b < 0))) ? d - 1 : d;
+}
+
+#define GLINT_STACK_SIZE (3 * GLINT_MAX_LEVELS + 1)
+
+// D(s) over the query's window: each period of the (tiling) map the window overlaps is one
+// rectangle of the map, walked through the pyramid top-down.
+static inline float glint_ndf_eval(const GlintBuffers* g, const GlintQuery* q, float2 s) {
+    if (!q->valid || !(dot(s, s) < 1.0f)) return 0.0f;
+    __global const GlintMap* map = &g->maps[q->map];
+    const int w = (int)map->width, h = (int)map->height;
+    const uint top = map->level_count - 1u;
+    const float tol = GLINT_PRUNE_SIGMAS * q->sigma_r;
+    __global const float2* normals = g->normals + map->element_offset;
+    __global const float4* jacobians = g->jacobians + map->element_offset;
+    float sum = 0.0f;
+    int ty0 = glint_floor_div(q->lo.y, h), ty1 = glint_floor_div(q->hi.y, h);
+    int tx0 = glint_floor_div(q->lo.x, w), tx1 = glint_floor_div(q->hi.x, w);
+    for (int ty = ty0; ty <= ty1; ++ty)
+        for (int tx = tx0; tx <= tx1; ++tx) {
+            // This period's part of the window, in map coordinates; element (x, y) of it is
+            // element (x + tx w, y + ty h) of the unwrapped plane.
+            int x0 = max(q->lo.x - tx * w, 0), x1 = min(q->hi.x - tx * w, w - 1);
+            int y0 = max(q->lo.y - ty * h, 0), y1 = min(q->hi.y - ty * h, h - 1);
+            int2 shift = q->base - (int2)(tx * w, ty * h);  // d = (shift - (x, y)) + frac - 1/2
+            uint stack[GLINT_STACK_SIZE];
+            int sp = 0;
+            stack[sp++] = top << 28;
+            while (sp > 0) {
+                uint e = stack[--sp];
+                uint l = e >> 28;
+                int bx = (int)((e >> 14) & 0x3fffu), by = (int)(e & 0x3fffu);
+                int size = GLINT_LEAF_SIZE << l;
+                int nx0 = bx * size, ny0 = by * size;
+                if (nx0 > x1 || ny0 > y1 || nx0 + size - 1 < x0 || ny0 + size - 1 < y0) continue;
+                if (q->prune) {
+                    float4 b = g->bounds[map->level_offset[l] + (uint)by * map->level_width[l] + (uint)bx];
+                    if (s.x < b.x - tol || s.x > b.z + tol || s.y < b.y - tol || s.y > b.w + tol) continue;
+                }
+                if (l > 0u) {
+                    uint lw = map->level_width[l - 1u], lh = map->level_height[l - 1u];
+                    for (int cy = 2 * by; cy <= 2 * by + 1; ++cy)
+                        for (int cx = 2 * bx; cx <= 2 * bx + 1; ++cx)
+                            if ((uint)cx < lw && (uint)cy < lh)
+                                stack[sp++] = ((l - 1u) << 28) | ((uint)cx << 14) | (uint)cy;
+                    continue;
+                }
+                int ex0 = max(nx0, x0), ex1 = min(nx0 + size - 1, x1);
+                int ey0 = max(ny0, y0), ey1 = min(ny0 + size - 1, y1);
+                for (int y = ey0; y <= ey1; ++y)
+                    for (int x = ex0; x <= ex1; ++x) {
+                        uint i = (uint)y * (uint)w + (uint)x;
+                        float2 n = normals[i];
+                        float4 j = jacobians[i];
+                        if (q->prune && !glint_element_reaches(n, j, s, tol)) continue;
+                        float2 d = (float2)((float)(shift.x - x), (float)(shift.y - y)) + (q->frac - 0.5f);
+                        sum += glint_element_term(q, n, j, d, s);
+                    }
+            }
+        }
+    return sum * q->norm;
+}
+
+#endif

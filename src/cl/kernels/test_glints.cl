@@ -1,0 +1,104 @@
+// For tests and `kettle glint-ndf`: the glint P-NDF, footprint and BRDF in bulk, so the host can
+// hold them against the double reference (src/host/reference/glint_reference.cpp), exact answers
+// and the sampler's pdf (chi-square).
+#ifdef KETTLE_HAS_FP64
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#endif
+#include "shared/types.h"
+#include "common/kernel.h"
+#include "common/rng.cl"
+#include "bsdf/bsdf.cl"
+#include "glints/footprint.cl"
+
+// A query record: base = (base.x, base.y, map, prune), rec = (frac.x, frac.y, sigma_r, 0),
+// (s00, s01, s11, 0).
+static inline GlintQuery test_glint_query(int4 base, float4 r0, float4 r1) {
+    GlintQuery q = glint_query_make((uint)base.z, base.xy, r0.xy, r1, r0.z);
+    q.prune = (uint)base.w;
+    return q;
+}
+
+#define TEST_GLINT_BUFFERS                                                                                     \
+    __global const GlintMap *maps, __global const float2 *normals, __global const float4 *jacobians,          \
+        __global const float4 *bounds
+static inline GlintBuffers test_glint_buffers(TEST_GLINT_BUFFERS) {
+    GlintBuffers g;
+    g.maps = maps;
+    g.normals = normals;
+    g.jacobians = jacobians;
+    g.bounds = bounds;
+    return g;
+}
+
+// One query per work item: bases[i], recs[2i], recs[2i+1]; s[i].xy. out[i] = (D, E, 0, 0).
+KETTLE_KERNEL void test_glint_ndf(TEST_GLINT_BUFFERS, __global const int4* bases, __global const float4* recs,
+                                  __global const float2* s, __global float4* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    GlintBuffers g = test_glint_buffers(maps, normals, jacobians, bounds);
+    GlintQuery q = test_glint_query(bases[i], recs[2 * i], recs[2 * i + 1]);
+    out[i] = (float4)(glint_ndf_eval(&g, &q, s[i]), q.mass, 0.0f, 0.0f);
+}
+
+// One query for all work items, many half vectors: out[i] = (D(s[i]), E, 0, 0).
+KETTLE_KERNEL void test_glint_ndf_grid(TEST_GLINT_BUFFERS, int4 base, float4 r0, float4 r1, __global const float2* s,
+                                       __global float4* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    GlintBuffers g = test_glint_buffers(maps, normals, jacobians, bounds);
+    GlintQuery q = test_glint_query(base, r0, r1);
+    out[i] = (float4)(glint_ndf_eval(&g, &q, s[i]), q.mass, 0.0f, 0.0f);
+}
+
+// BRDF samples of one query: out[2i] = (wi, pdf), out[2i+1] = (weight, ok).
+KETTLE_KERNEL void test_glint_sample(TEST_GLINT_BUFFERS, __global const Material* material, int4 base, float4 r0,
+                                     float4 r1, float4 wo, uint seed, __global float4* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    BsdfContext ctx = bsdf_context_none();
+    ctx.glints = test_glint_buffers(maps, normals, jacobians, bounds);
+    ctx.glint = test_glint_query(base, r0, r1);
+    const Material m = *material;
+    Rng rng = rng_make(i, 0u, seed);
+    float uc = rng_next(&rng);
+    float2 u = rng_next2(&rng);
+    BsdfSample s;
+    bool ok = bsdf_sample(&ctx, &m, wo.xyz, true, uc, u, &s);
+    out[2 * i] = ok ? (float4)(s.wi, s.pdf) : (float4)(0.0f);
+    out[2 * i + 1] = ok ? (float4)(s.weight, 1.0f) : (float4)(0.0f);
+}
+
+// BRDF of one query for pairs: dirs[2i] = wo, dirs[2i+1] = wi; out[i] = (f, pdf).
+KETTLE_KERNEL void test_glint_eval(TEST_GLINT_BUFFERS, __global const Material* material, int4 base, float4 r0,
+                                   float4 r1, __global const float4* dirs, __global float4* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    BsdfContext ctx = bsdf_context_none();
+    ctx.glints = test_glint_buffers(maps, normals, jacobians, bounds);
+    ctx.glint = test_glint_query(base, r0, r1);
+    const Material m = *material;
+    float pdf;
+    float3 f = bsdf_eval(&ctx, &m, dirs[2 * i].xyz, dirs[2 * i + 1].xyz, true, &pdf);
+    out[i] = (float4)(f, pdf);
+}
+
+// Footprints: in[i] = (du/dx, du/dy) in texels per pixel; out[i] = Sigma_p (s00, s01, s11, 0).
+KETTLE_KERNEL void test_glint_footprint(__global const float4* in, float scale, uint mode, __global float4* out,
+                                        uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    out[i] = glint_footprint(in[i].xy, in[i].zw, scale, mode);
+}
+
+// Queries made from a hit's uv and differentials (the renderer's path): in[2i] = (uv, duv/dx),
+// in[2i+1] = (duv/dy, sigma_r, 0); out[i] = (base.x, base.y as floats, frac.x, frac.y) and
+// out[count + i] = Sigma_p.
+KETTLE_KERNEL void test_glint_query_for_hit(__global const GlintMap* maps, __global const float4* in, float scale,
+                                            __global float4* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    float4 a = in[2 * i], b = in[2 * i + 1];
+    GlintQuery q = glint_query_for_hit(maps, 0u, a.xy, a.zw, b.xy, scale, GLINT_FOOTPRINT_FULL, b.z);
+    out[i] = (float4)((float)q.base.x, (float)q.base.y, q.frac.x, q.frac.y);
+    out[count + i] = q.valid ? q.sigma_p : (float4)(NAN);
+}

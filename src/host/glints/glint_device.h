@@ -1,0 +1,44 @@
+// Glint maps on a device, and bulk evaluation of the P-NDF through kernels/test_glints.cl: what
+// `kettle glint-ndf` draws and what the glint tests hold against the double reference.
+#pragma once
+
+#include "cl/runtime.h"
+#include "glints/glint_map.h"
+
+#include <glm/glm.hpp>
+
+#include <vector>
+
+namespace kettle::glints {
+
+struct GlintDeviceBuffers {
+    ocl::Buffer maps, normals, jacobians, bounds;
+    GlintDeviceBuffers(ocl::Context& ctx, const GlintArrays& arrays);
+    // Sets arguments index..index+3 (the kernels' TEST_GLINT_BUFFERS).
+    void setArgs(ocl::Kernel& k, cl_uint& index) const;
+};
+
+// One P-NDF query: footprint centre (U, V) in texels as an integer texel plus a fraction in
+// [0, 1), covariance in texel^2, intrinsic roughness; prune = false evaluates every element of the
+// window (the pruned-equals-unpruned test).
+struct NdfQuery {
+    int map = 0;
+    glm::ivec2 base{0};
+    glm::vec2 frac{0.5f};
+    float s00 = 1.0f, s01 = 0.0f, s11 = 1.0f;
+    float sigmaR = 0.005f;
+    bool prune = true;
+
+    dev::int4 baseRecord() const { return {base.x, base.y, map, prune ? 1 : 0}; }
+    dev::float4 record0() const { return {frac.x, frac.y, sigmaR, 0.0f}; }
+    dev::float4 record1() const { return {s00, s01, s11, 0.0f}; }
+};
+
+// D(s) for one query at many s; `mass` (if given) receives the query's E.
+std::vector<float> evaluateNdf(ocl::Context& ctx, const GlintDeviceBuffers& g, const NdfQuery& q,
+                               const std::vector<glm::vec2>& s, float* mass = nullptr);
+// D(s[i]) of query q[i], pairwise.
+std::vector<float> evaluateNdfPairs(ocl::Context& ctx, const GlintDeviceBuffers& g, const std::vector<NdfQuery>& q,
+                                    const std::vector<glm::vec2>& s);
+
+}  // namespace kettle::glints
