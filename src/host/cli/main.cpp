@@ -1,6 +1,9 @@
-// kettle: command-line entry point. Subcommands: render, devices, compare, bench-bvh.
+// kettle: command-line entry point. Subcommands: render, devices, compare, bench-bvh,
+// glint-ndf, make-normalmap.
 #include "bench/bench_bvh.h"
 #include "cl/runtime.h"
+#include "glints/glint_ndf_command.h"
+#include "glints/normalmap_generator.h"
 #include "render/image_io.h"
 #include "render/image_metrics.h"
 #include "render/renderer.h"
@@ -55,6 +58,7 @@ struct RenderArgs {
     bool seedGiven = false;
     std::string toneCurve = "clamp";
     float exposure = 0.0f;
+    std::string glintFootprint = "full";
 };
 
 int runRender(const RenderArgs& args) {
@@ -98,6 +102,7 @@ int runRender(const RenderArgs& args) {
     opt.seed = (!args.resume.empty() && !args.seedGiven) ? resumed.seed : args.seed;
     opt.stopRequested = &g_stop;
     opt.misMode = args.misMode == "light" ? MIS_LIGHT_ONLY : args.misMode == "bsdf" ? MIS_BSDF_ONLY : MIS_BOTH;
+    opt.glintFootprintMode = args.glintFootprint == "axes" ? GLINT_FOOTPRINT_AXES : GLINT_FOOTPRINT_FULL;
     opt.checkpointSeconds = args.checkpointSeconds;
     opt.onCheckpoint = [&](const kettle::FilmState& film) {
         kettle::writeCheckpoint(checkpoint, film);
@@ -211,6 +216,10 @@ int main(int argc, char** argv) {
     render->add_option("--tonemap", r.toneCurve, "PNG only: clamp (default, as pbrt), reinhard, aces")
         ->check(CLI::IsMember({"clamp", "reinhard", "aces"}));
     render->add_option("--exposure", r.exposure, "PNG only: scale by 2^EV before the tone map");
+    render->add_option("--glint-footprint", r.glintFootprint,
+                       "Glint pixel footprints: full (covariance of both ray differentials, default) or axes (the seed's "
+                       "two-axis rule)")
+        ->check(CLI::IsMember({"full", "axes"}));
 
     CLI::App* devices = app.add_subcommand("devices", "List OpenCL platforms and devices");
     devices->footer("Each device: \"[INDEX] PLATFORM / DEVICE\", then \"    TYPE, VERSION, N compute units, X.X GiB, fp64 yes|no\".\n"
@@ -235,6 +244,31 @@ int main(int argc, char** argv) {
     bench->add_option("--repeat", b.repeat, "Timed repetitions (best is reported)")->check(CLI::Range(1, 100));
     bench->add_option("--device,-d", b.device, "OpenCL device")->envname("KETTLE_DEVICE");
 
+    kettle::glints::GlintNdfArgs gn;
+    CLI::App* glintNdf = app.add_subcommand(
+        "glint-ndf", "Draw a normal map's P-NDF over one footprint on the disk of half vectors: kernel | double reference | difference");
+    glintNdf->add_option("map", gn.map, "Normal map (RGB, linear, n = 2 rgb - 1)")->required();
+    glintNdf->add_option("--center", [&gn](const CLI::results_t& v) {
+        gn.u = std::stof(v[0]);
+        gn.v = std::stof(v[1]);
+        return true;
+    }, "Footprint centre U V in texture coordinates (default 0.5 0.5)")->expected(2);
+    glintNdf->add_option("--footprint", gn.footprint, "Footprint standard deviation in texels (default 4)");
+    glintNdf->add_option("--sigma-r", gn.sigmaR, "Intrinsic roughness sigma_r (default 0.005)");
+    glintNdf->add_option("--resolution", gn.resolution, "Pixels per panel side (default 128)")->check(CLI::Range(8, 2048));
+    glintNdf->add_flag("!--no-reference", gn.reference, "Skip the double reference (it costs one quadrature per pixel)");
+    glintNdf->add_option("--outfile,-o", gn.outfile, "Output image (.png or .exr)")->required();
+    glintNdf->add_option("--device,-d", gn.device, "OpenCL device")->envname("KETTLE_DEVICE");
+
+    std::string nmKind, nmOut;
+    int nmSize = 1024;
+    uint32_t nmSeed = 1;
+    CLI::App* makeNormalmap = app.add_subcommand("make-normalmap", "Generate a brushed or scratched 16-bit tangent-space normal map (data/normalmaps/)");
+    makeNormalmap->add_option("kind", nmKind, "brushed | scratched")->required()->check(CLI::IsMember({"brushed", "scratched"}));
+    makeNormalmap->add_option("--size", nmSize, "Width and height in texels (default 1024)")->check(CLI::Range(16, 16384));
+    makeNormalmap->add_option("--seed", nmSeed, "Random seed (default 1)");
+    makeNormalmap->add_option("--outfile,-o", nmOut, "Output .png (16-bit RGB)")->required();
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -247,6 +281,8 @@ int main(int argc, char** argv) {
         if (devices->parsed()) return runDevices();
         if (compare->parsed()) return runCompare(c);
         if (bench->parsed()) return kettle::runBenchBvh(b);
+        if (glintNdf->parsed()) return kettle::glints::runGlintNdf(gn);
+        if (makeNormalmap->parsed()) return kettle::glints::runMakeNormalmap(nmKind, nmSize, nmSeed, nmOut);
     } catch (const kettle::SceneError& e) {
         std::cerr << e.what() << "\n";
         return 1;
