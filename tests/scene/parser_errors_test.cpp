@@ -280,7 +280,7 @@ TEST(ParserErrors, MissingSceneFile) {
 
 TEST(ParserErrors, MaterialTypes) {
     EXPECT_TRUE(failsAt(W + "Material \"plastic\"", "e.pbrt:2:10",
-                        "unknown material \"plastic\" (supported: diffuse, conductor, dielectric, interface)"));
+                        "unknown material \"plastic\" (supported: diffuse, conductor, dielectric, interface, glint)"));
     EXPECT_TRUE(failsAt(W + "Material \"thindielectric\" \"float eta\" 1.5", "e.pbrt:2:10",
                         "unsupported material \"thindielectric\""));
 }
@@ -291,9 +291,12 @@ TEST(ParserErrors, MaterialUnknownParameter) {
                         "e.pbrt:3:20", "unknown parameter \"roughnes\" for Material \"conductor\""));
 }
 
-TEST(ParserErrors, NormalMapRejected) {
-    EXPECT_TRUE(failsAt(W + "Material \"conductor\" \"string normalmap\" \"n.png\"", "e.pbrt:2:22",
-                        "normal maps are not supported yet"));
+TEST(ParserErrors, NormalMapOnlyWhereSupported) {
+    EXPECT_TRUE(failsAt(W + "Material \"dielectric\" \"string normalmap\" \"n.png\"", "e.pbrt:2:23",
+                        "normal maps are supported on diffuse, conductor and glint materials"));
+    // Where it is supported, the file is read (at the value): a missing one is the error.
+    EXPECT_TRUE(failsAt(W + "Material \"conductor\" \"string normalmap\" \"n.png\"", "e.pbrt:2:41",
+                        "cannot read image \"n.png\": no such file"));
 }
 
 TEST(ParserErrors, TextureOnlyForDiffuseReflectance) {
