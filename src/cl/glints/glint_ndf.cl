@@ -128,7 +128,7 @@ static inline int glint_floor_div(int a, int b) {
     return (a % b != 0 && ((a < 0) != (b < 0))) ? d - 1 : d;
 }
 
-#define GLINT_STACK_SIZE (3 * GLINT_MAX_LEVELS + 1)
+#define GLINT_STACK_SIZE (3 * GLINT_MAX_LEVELS + 4)
 
 // D(s) over the query's window: each period of the (tiling) map the window overlaps is one
 // rectangle of the map, walked through the pyramid top-down.
@@ -150,9 +150,16 @@ static inline float glint_ndf_eval(const GlintBuffers* g, const GlintQuery* q, f
             int x0 = max(q->lo.x - tx * w, 0), x1 = min(q->hi.x - tx * w, w - 1);
             int y0 = max(q->lo.y - ty * h, 0), y1 = min(q->hi.y - ty * h, h - 1);
             int2 shift = q->base - (int2)(tx * w, ty * h);  // d = (shift - (x, y)) + frac - 1/2
+            // Start at the finest level whose nodes are as large as the rectangle: at most 2 x 2 of
+            // them cover it (descending from the root would test ~4 nodes per level on the way).
+            uint start = 0u;
+            while (start < top && (GLINT_LEAF_SIZE << start) < max(x1 - x0 + 1, y1 - y0 + 1)) ++start;
+            int size0 = GLINT_LEAF_SIZE << start;
             uint stack[GLINT_STACK_SIZE];
             int sp = 0;
-            stack[sp++] = top << 28;
+            for (int by = y0 / size0; by <= y1 / size0; ++by)
+                for (int bx = x0 / size0; bx <= x1 / size0; ++bx)
+                    stack[sp++] = (start << 28) | ((uint)bx << 14) | (uint)by;
             while (sp > 0) {
                 uint e = stack[--sp];
                 uint l = e >> 28;
