@@ -95,32 +95,51 @@ static inline GlintQuery glint_query_make(uint map, int2 base, float2 frac, floa
     return q;
 }
 
-// One element's a_i w_i N(s; m_i, C_i) without the shared constant q.norm. d = u_p - u_i.
-static inline float glint_element_term(const GlintQuery* q, float2 n, float4 j, float2 d, float2 s) {
-    float qs = q->s_inv.x * d.x * d.x + 2.0f * q->s_inv.y * d.x * d.y + q->s_inv.z * d.y * d.y;
-    float2 kd = (float2)(q->k.x * d.x + q->k.y * d.y, q->k.y * d.x + q->k.z * d.y);
-    float2 m = n + (float2)(j.x * kd.x + j.y * kd.y, j.z * kd.x + j.w * kd.y);
-    float2 v = s - m;
+// a_i w_i N(s; m_i, C_i) of the four elements of one leaf row, x = x0 .. x0 + 3 at height y,
+// without the shared constant q.norm; lanes outside [ex0, ex1], and with `prune` those whose
+// normal bounds miss s, count zero. Explicit float4 arithmetic is what PoCL turns into SIMD (a
+// scalar loop over elements runs 2-3x slower there; architecture.md); a GPU runs it as scalars.
+static inline float glint_row_terms(const GlintQuery* q, __global const float2* normals,
+                                    __global const float4* jacobians, int w, int y, int x0, int ex0, int ex1,
+                                    int2 shift, float2 s, float tol) {
+    int4 xs = (int4)(x0) + (int4)(0, 1, 2, 3);
+    int4 lane = xs >= (int4)(ex0) && xs <= (int4)(ex1);
+    int4 xc = clamp(xs, (int4)(ex0), (int4)(ex1));  // masked lanes read a valid element
+    uint row = (uint)y * (uint)w;
+    float2 n0 = normals[row + (uint)xc.x], n1 = normals[row + (uint)xc.y];
+    float2 n2 = normals[row + (uint)xc.z], n3 = normals[row + (uint)xc.w];
+    float4 j0 = jacobians[row + (uint)xc.x], j1 = jacobians[row + (uint)xc.y];
+    float4 j2 = jacobians[row + (uint)xc.z], j3 = jacobians[row + (uint)xc.w];
+    float4 nx = (float4)(n0.x, n1.x, n2.x, n3.x), ny = (float4)(n0.y, n1.y, n2.y, n3.y);
+    float4 ja = (float4)(j0.x, j1.x, j2.x, j3.x), jb = (float4)(j0.y, j1.y, j2.y, j3.y);  // dnx/dU, dnx/dV
+    float4 jc = (float4)(j0.z, j1.z, j2.z, j3.z), jd = (float4)(j0.w, j1.w, j2.w, j3.w);  // dny/dU, dny/dV
+    if (q->prune) {
+        // Element box test: the normals each element reaches within GLINT_PRUNE_SIGMAS spatial
+        // deviations, widened by tol (the host's pyramid holds the same boxes).
+        const float reach = GLINT_PRUNE_SIGMAS * GLINT_SIGMA_H;
+        float4 ex = reach * (fabs(ja) + fabs(jb)) + tol, ey = reach * (fabs(jc) + fabs(jd)) + tol;
+        lane = lane && fabs(s.x - nx) <= ex && fabs(s.y - ny) <= ey;
+    }
+    if (!any(lane)) return 0.0f;
+    // d = u_p - u_i, exact: integer texel offsets plus the fraction.
+    float4 dx = convert_float4((int4)(shift.x) - xs) + (q->frac.x - 0.5f);
+    float dy = (float)(shift.y - y) + (q->frac.y - 0.5f);
+    float4 qs = q->s_inv.x * dx * dx + 2.0f * q->s_inv.y * dx * dy + q->s_inv.z * dy * dy;
+    float4 kdx = q->k.x * dx + q->k.y * dy, kdy = q->k.y * dx + q->k.z * dy;
+    float4 vx = s.x - (nx + ja * kdx + jb * kdy), vy = s.y - (ny + jc * kdx + jd * kdy);  // s - m
     // P = J L (L lower triangular); C = sigma_r^2 I + P P^T.
-    float p00 = j.x * q->l.x + j.y * q->l.y, p01 = j.y * q->l.z;
-    float p10 = j.z * q->l.x + j.w * q->l.y, p11 = j.w * q->l.z;
+    float4 p00 = ja * q->l.x + jb * q->l.y, p01 = jb * q->l.z;
+    float4 p10 = jc * q->l.x + jd * q->l.y, p11 = jd * q->l.z;
     float sr2 = q->sigma_r * q->sigma_r;
-    float tr = p00 * p00 + p01 * p01 + p10 * p10 + p11 * p11;
-    float dj = (j.x * j.w - j.y * j.z) * q->l.w;
-    float det_c = sr2 * sr2 + sr2 * tr + dj * dj;
+    float4 tr = p00 * p00 + p01 * p01 + p10 * p10 + p11 * p11;
+    float4 dj = (ja * jd - jb * jc) * q->l.w;
+    float4 det_c = sr2 * sr2 + sr2 * tr + dj * dj;  // every term >= 0: no cancellation
     // v^T C^-1 v = r^T C r / det C with r = v turned by 90 degrees; r^T C r = sr2 |r|^2 + |P^T r|^2.
-    float2 r = (float2)(-v.y, v.x);
-    float2 ptr = (float2)(p00 * r.x + p10 * r.y, p01 * r.x + p11 * r.y);
-    float qn = (sr2 * dot(v, v) + dot(ptr, ptr)) / det_c;
-    return exp(-0.5f * (qs + qn)) * rsqrt(det_c);
-}
-
-// Element box test: can element (n, j) reach s? Its normals within GLINT_PRUNE_SIGMAS spatial
-// deviations, widened by `tol` (the host's pyramid holds the same boxes before widening).
-static inline bool glint_element_reaches(float2 n, float4 j, float2 s, float tol) {
-    const float reach = GLINT_PRUNE_SIGMAS * GLINT_SIGMA_H;
-    float ex = reach * (fabs(j.x) + fabs(j.y)) + tol, ey = reach * (fabs(j.z) + fabs(j.w)) + tol;
-    return fabs(s.x - n.x) <= ex && fabs(s.y - n.y) <= ey;
+    float4 rx = -vy, ry = vx;
+    float4 ptx = p00 * rx + p10 * ry, pty = p01 * rx + p11 * ry;
+    float4 qn = (sr2 * (vx * vx + vy * vy) + ptx * ptx + pty * pty) / det_c;
+    float4 t = select((float4)(0.0f), exp(-0.5f * (qs + qn)) * rsqrt(det_c), lane);
+    return (t.x + t.y) + (t.z + t.w);
 }
 
 static inline int glint_floor_div(int a, int b) {
@@ -182,14 +201,7 @@ static inline float glint_ndf_eval(const GlintBuffers* g, const GlintQuery* q, f
                 int ex0 = max(nx0, x0), ex1 = min(nx0 + size - 1, x1);
                 int ey0 = max(ny0, y0), ey1 = min(ny0 + size - 1, y1);
                 for (int y = ey0; y <= ey1; ++y)
-                    for (int x = ex0; x <= ex1; ++x) {
-                        uint i = (uint)y * (uint)w + (uint)x;
-                        float2 n = normals[i];
-                        float4 j = jacobians[i];
-                        if (q->prune && !glint_element_reaches(n, j, s, tol)) continue;
-                        float2 d = (float2)((float)(shift.x - x), (float)(shift.y - y)) + (q->frac - 0.5f);
-                        sum += glint_element_term(q, n, j, d, s);
-                    }
+                    sum += glint_row_terms(q, normals, jacobians, w, y, nx0, ex0, ex1, shift, s, tol);
             }
         }
     return sum * q->norm;

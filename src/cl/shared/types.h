@@ -73,7 +73,7 @@ typedef struct {
 // the min/max pyramid the query prunes with (host: glints/glint_map.cpp; device: glints/).
 // Texel space: (U, V) = (u * width, v * height); element (x, y) sits at (x + 0.5, y + 0.5) with
 // y counted UP from the bottom row of the image. Elements are stored in that (y up) order.
-#define GLINT_LEAF_SIZE 4      // texels per side of a level-0 pyramid block
+#define GLINT_LEAF_SIZE 4      // texels per side of a level-0 pyramid block (= the float4 row of glint_ndf.cl)
 #define GLINT_MAX_LEVELS 16
 // Element spatial std. dev. in texels. Not the paper's FWHM = 1 texel (0.4247): the lattice's
 // normalisation ripple sum_i N(u; u_i, sigma_h^2) = 1 +- 2 exp(-2 pi^2 sigma_h^2) per axis is 5.7%
