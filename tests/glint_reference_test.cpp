@@ -133,7 +133,7 @@ double latticeSum(const Sym& S, double U, double V) {
                    std::cos(2 * kPi * (a * fu + b * fv));
     return sum;
 }
-Sym plusH(const Sym& S) { return {S.a + kSigmaH * kSigmaH, S.b, S.d + kSigmaH * kSigmaH}; }
+Sym plusH(const Sym& S, double sh = kSigmaH) { return {S.a + sh * sh, S.b, S.d + sh * sh}; }
 
 // --- The integrator itself ----------------------------------------------------------------------
 
@@ -333,11 +333,12 @@ TEST(GlintReference, ConstantMapInterpolantIsTheNormalGaussian) {
 //        D_elem = D_interp Σ_m exp(-2 π² mᵀ (sigma_h² I + Sigma*) m) cos(2 π m·(mu* - 1/2)).
 //    Note the damping is by Sigma*, the spread of u given s, NOT by Sigma_p: when sigma_r << |A| sigma_h
 //    the ridge pins u and the ripple (±5.7% per axis) survives any footprint pointwise in s; only
-//    integrals over s (energy) are damped by exp(-2 π² sigma_p²). The test shows both.
+//    integrals over s (energy) are damped by exp(-2 π² sigma_p²) (ElementsIntegrateOverS...).
 
 struct LinearExpect {
-    double interp, elem;
+    double interp, elem, elemWide;  // elemWide: sigma_h = 0.7 (the kernel's choice, GLINT_SIGMA_H)
 };
+constexpr double kWideSigmaH = 0.7;
 
 // Footprint as a factor, Sigma_p = L Lᵀ with L = R(th) diag(a, b): the expectations below use L
 // directly, so a rank-1 footprint (b = 0) is exactly rank 1 here while the reference sees the
@@ -380,6 +381,7 @@ LinearExpect linearExpected(const double A[4], const Factor& F, double sr, doubl
     const double t10 = L[2] * i00 + L[3] * i01, t11 = L[2] * i01 + L[3] * i11;
     const Sym Ss{sr2 * (t00 * L[0] + t01 * L[1]), sr2 * (t00 * L[2] + t01 * L[3]), sr2 * (t10 * L[2] + t11 * L[3])};
     e.elem = e.interp * latticeSum(plusH(Ss), mux, muy);
+    e.elemWide = e.interp * latticeSum(plusH(Ss, kWideSigmaH), mux, muy);
     return e;
 }
 
@@ -389,7 +391,7 @@ TEST(GlintReference, LinearMapMatchesClosedFormsIncludingTheLatticeRipple) {
     std::mt19937 g(2024);
     std::normal_distribution<double> nd;
     std::uniform_real_distribution<double> ud(0, 1);
-    double worstI = 0, worstE = 0, maxRipple = 0;
+    double worstI = 0, worstE = 0, worstW = 0, maxRipple = 0, maxRippleWide = 0;
     int cases = 0;
     for (int trial = 0; trial < 12; ++trial) {
         const double scale = trial % 3 == 0 ? 0.3 : 0.03;
@@ -423,7 +425,10 @@ TEST(GlintReference, LinearMapMatchesClosedFormsIncludingTheLatticeRipple) {
                 const FootprintD fp = footprint(U, V, F.sigma());
                 const double di = pndfInterpolant(m, fp, sx, sy, sr);
                 const double de = pndfElements(m, fp, sx, sy, sr);
+                const double dw = pndfElements(m, fp, sx, sy, sr, kWideSigmaH);
                 worstI = std::max(worstI, relErr(di, e.interp));
+                worstW = std::max(worstW, relErr(dw, e.elemWide));
+                maxRippleWide = std::max(maxRippleWide, std::fabs(e.elemWide / e.interp - 1));
                 worstE = std::max(worstE, relErr(de, e.elem));
                 maxRipple = std::max(maxRipple, std::fabs(e.elem / e.interp - 1));
                 ++cases;
@@ -431,14 +436,16 @@ TEST(GlintReference, LinearMapMatchesClosedFormsIncludingTheLatticeRipple) {
     }
     // Elements: target 1e-6; the reference's quadrature is ~1e-10 (RidgeIntegral test).
     EXPECT_LT(worstE, 1e-8);
+    EXPECT_LT(worstW, 1e-8);
     // Interpolant: with n linear every leaf integrand is an exact Gaussian in u spanning <= 1
     // standard deviation, which 4x4 Gauss-Legendre integrates to ~1e-11 (measured); the general
     // (curved) accuracy is measured against a dense grid below.
     EXPECT_LT(worstI, 1e-8);
     // The ripple is real pointwise: it must show up (several % for full-rank A at small sigma_r).
     EXPECT_GT(maxRipple, 0.02);
-    std::printf("linear map (%d cases): interpolant worst %.2e, elements worst %.2e; D_elem/D_interp - 1 up to %.3f\n",
-                cases, worstI, worstE, maxRipple);
+    std::printf("linear map (%d cases): interpolant worst %.2e, elements worst %.2e (sigma_h 0.7: %.2e); "
+                "D_elem/D_interp - 1 up to %.3f (sigma_h 0.7: %.1e)\n",
+                cases, worstI, worstE, worstW, maxRipple, maxRippleWide);
 }
 
 // --- Element sum against the definition, by brute force --------------------------------------------
@@ -511,10 +518,10 @@ TEST(GlintReference, PointFootprintElementsAreTheDirectSum) {
     for (double sr : {1e-4, 1e-2}) {
         // s near the nearest element's prediction (element (2, 0): u_p - u_i = (-0.25, 0.125)), so
         // that at sigma_r = 1e-4 the value is not all exponentially small
-        double n0[2], J[4];
-        T.element(2, 5, n0, J);
-        const double sx = n0[0] + J[0] * -0.25 + J[1] * 0.125 + 0.5 * sr;
-        const double sy = n0[1] + J[2] * -0.25 + J[3] * 0.125;
+        double nn[2], Jn[4];
+        T.element(2, 5, nn, Jn);
+        const double sx = nn[0] + Jn[0] * -0.25 + Jn[1] * 0.125 + 0.5 * sr;
+        const double sy = nn[1] + Jn[2] * -0.25 + Jn[3] * 0.125;
         double want = 0;
         for (int i = -5; i <= 8; ++i)
             for (int j = -5; j <= 6; ++j) {
@@ -538,8 +545,11 @@ TEST(GlintReference, ElementsIntegrateOverSToTheSpatialWeight) {
     // ∫_{R²} D_elem(s) ds = Σ_i w_i = latticeSum (each element's normal factor is a density in s).
     // Tensor quadrature over s: composite 8-point Gauss-Legendre, panels 3 sigma_r wide (error
     // ~1e-9 per panel on a Gaussian of width sigma_r, less on the wider ones), over the map's
-    // normal range ± 0.8 (> 8 element spreads, sqrt(sigma_r² + |J|² eig(Sigma_u)) <= 0.1).
-    const NormalMapD m = smoothRandomMap(8, 8, 0.3, 3);
+    // normal range ± 0.6: element spreads sqrt(sigma_r² + |J|² eig(Sigma_u)) are <= 0.07, and
+    // the means m_i = n_i + J_i K Δ_i leave the range by <= 0.15 |K Δ| <= 0.13 for the elements
+    // within 2 Mahalanobis units (farther ones weigh < exp(-2) as much and shift < 0.45 at the
+    // 1e-14 cut): > 6 spreads of margin for all that matters, tails < 1e-8.
+    const NormalMapD m = smoothRandomMap(8, 8, 0.15, 3);
     const double sr = 0.05;
     const Sym P = rotated(0.5, 0.3, 0.4);
     const double U = 3.7, V = 5.2;
@@ -552,7 +562,7 @@ TEST(GlintReference, ElementsIntegrateOverSToTheSpatialWeight) {
     const double w8[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
     std::vector<double> nodes[2], weights[2];
     for (int k = 0; k < 2; ++k) {
-        const double a = lo[k] - 0.8, b = hi[k] + 0.8;
+        const double a = lo[k] - 0.6, b = hi[k] + 0.6;
         const int panels = int(std::ceil((b - a) / (3 * sr)));
         const double h = (b - a) / panels;
         for (int p = 0; p < panels; ++p)
@@ -658,18 +668,17 @@ TEST(GlintReference, InterpolantMatchesDenseGridQuadrature) {
                                 sum += wa * wb * std::exp(-0.5 * q) * normalIso(s.first - n[0], s.second - n[1], sr);
                             }
         sum *= (0.5 / sub) * (0.5 / sub) / (2 * kPi * std::sqrt(Pd));
-        // Defaults (kappa 1, 4x4 Gauss, <= 1 footprint sd per leaf): target 1e-3, measured 3e-6
-        // at worst (the third s, a tail value 1e-6 of the peak), ~1e-7 elsewhere. Tightened
-        // options converge onto the grid (which is itself converged to ~1e-10).
+        // Defaults (kappa 3, 8x8 Gauss, <= 1 footprint sd per leaf): target 1e-3, measured
+        // <= 9e-9. Tightened options converge onto the grid (itself converged to ~1e-11: they
+        // agree to 9e-12).
         const double dflt = pndfInterpolant(m, footprint(U, V, P), s.first, s.second, sr);
         InterpolantOptions tight;
         tight.kappa = 0.25;
         tight.order = 6;
         tight.maxMahalanobis = 0.5;
         const double fine = pndfInterpolant(m, footprint(U, V, P), s.first, s.second, sr, tight);
-        std::printf("grid %.15g default %.15g (%.2e) tight %.15g (%.2e)\n", sum, dflt, relErr(dflt, sum), fine, relErr(fine, sum));
-        EXPECT_LT(relErr(dflt, sum), 2e-5) << s.first << " " << s.second;
-        EXPECT_LT(relErr(fine, sum), 1e-8) << s.first << " " << s.second;
+        EXPECT_LT(relErr(dflt, sum), 1e-7) << s.first << " " << s.second;
+        EXPECT_LT(relErr(fine, sum), 1e-10) << s.first << " " << s.second;
     }
 }
 
@@ -702,6 +711,32 @@ TEST(GlintReference, BrushedMapAreaIntegralReducesToTheLineIntegral) {
     std::printf("brushed map: area vs line footprint, worst relative difference %.2e\n", worst);
 }
 
+TEST(GlintReference, PeriodisedFootprintEqualsTheWindowSum) {
+    // Footprints covering a 16x16 map many times: one period against the periodised weight (by
+    // images or by the Poisson sum) against the plain sum over the whole window. The weights are
+    // exact to ~1e-14, the subdivisions differ (the window path splits every image anew), each is
+    // good to ~1e-8 at the defaults: tolerance 1e-7 (measured agreement 2e-14).
+    const NormalMapD m = smoothRandomMap(16, 16, 0.3, 41);
+    struct Case {
+        Sym P;
+        const char* path;
+    };
+    const Case cases[] = {{rotated(8.0, 6.0, 0.6), "fourier"}, {rotated(30.0, 0.4, 0.3), "images"}};
+    InterpolantOptions window;
+    window.periodise = false;
+    for (const Case& c : cases)
+        for (double sr : {0.03, 3e-3}) {
+            double n[2];
+            interpolantAt(m, 3.3, 7.1, n);
+            QueryStats a, b;
+            const double per = pndfInterpolant(m, footprint(1e6 + 3.3, 7.1, c.P), n[0], n[1], sr, InterpolantOptions{}, &a);
+            const double win = pndfInterpolant(m, footprint(1e6 + 3.3, 7.1, c.P), n[0], n[1], sr, window, &b);
+            EXPECT_STREQ(a.path, c.path);
+            EXPECT_STREQ(b.path, "window");
+            EXPECT_LT(relErr(per, win), 1e-7) << c.path << " " << sr;
+        }
+}
+
 // --- Degenerate input ---------------------------------------------------------------------------------
 
 TEST(GlintReference, DegenerateInputsAreFiniteAndContinuous) {
@@ -730,6 +765,13 @@ TEST(GlintReference, DegenerateInputsAreFiniteAndContinuous) {
         const double eLine = pndfElements(m, footprint(U, V, {2.0, 0, 0}), sx, sy, sr);
         const double eThin = pndfElements(m, footprint(U, V, {2.0, 0, 4e-6}), sx, sy, sr);
         EXPECT_LT(relErr(eThin, eLine), 4e-4);
+        // Far thinner (sigma_2 = 1e-6, rotated): integrating across it would change D by
+        // ~(1e-6 |J| / sigma_r)² ~ 1e-10, so the interpolant takes the line path (exactly the
+        // rank-1 computation but for the eigen-decomposition's rounding).
+        QueryStats st;
+        const double rot = pndfInterpolant(m, footprint(U, V, rotated(1.4, 1e-6, 0.7)), sx, sy, sr, {}, &st);
+        EXPECT_STREQ(st.path, "line");
+        EXPECT_LT(relErr(rot, pndfInterpolant(m, footprint(U, V, rotated(1.4, 0.0, 0.7)), sx, sy, sr)), 1e-9);
     }
     // Finite and non-negative over awkward queries: tiny sigma_r, |s| at and beyond 1, huge and
     // singular footprints, J = 0 (a constant map).
@@ -740,10 +782,8 @@ TEST(GlintReference, DegenerateInputsAreFiniteAndContinuous) {
                 for (double s : {0.0, 0.999999, 1.0, 1.1}) {
                     const double de = pndfElements(*map, footprint(1e6 + 0.5, 3.25, P), s, 0.0, sr);
                     EXPECT_TRUE(std::isfinite(de) && de >= 0) << de;
-                    if (P.a < 1000) {  // the interpolant at (100 texel)² is slow-ish: timed separately
-                        const double di = pndfInterpolant(*map, footprint(1e6 + 0.5, 3.25, P), s, 0.0, sr);
-                        EXPECT_TRUE(std::isfinite(di) && di >= 0) << di;
-                    }
+                    const double di = pndfInterpolant(*map, footprint(1e6 + 0.5, 3.25, P), s, 0.0, sr);
+                    EXPECT_TRUE(std::isfinite(di) && di >= 0) << di;
                 }
     // Invalid input: NaN, never a silent number.
     const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -88,7 +88,10 @@ static inline GlintQuery glint_query_make(uint map, int2 base, float2 frac, floa
     float u00 = h2 * (h2 * p00 + det_p) * inv_det_s, u01 = h2 * h2 * p01 * inv_det_s;
     q.l = glint_cholesky(u00, u01, h2 * h2 * det_p * inv_det_s);
     // Window: the ellipse of N(.; 0, S) at GLINT_WINDOW_SIGMAS projects to that many sqrt(S_aa).
-    float rx = GLINT_WINDOW_SIGMAS * sqrt(h2 + p00), ry = GLINT_WINDOW_SIGMAS * sqrt(h2 + p11);
+    // Clamped so the conversions below stay in int range for any footprint (the renderer's are
+    // capped at GLINT_FOOTPRINT_MAX_SIGMA anyway; tests query raw ones).
+    float rx = fmin(GLINT_WINDOW_SIGMAS * sqrt(h2 + p00), 1048576.0f);
+    float ry = fmin(GLINT_WINDOW_SIGMAS * sqrt(h2 + p11), 1048576.0f);
     q.lo = base + (int2)((int)ceil(frac.x - 0.5f - rx), (int)ceil(frac.y - 0.5f - ry));
     q.hi = base + (int2)((int)floor(frac.x - 0.5f + rx), (int)floor(frac.y - 0.5f + ry));
     q.mass = glint_lattice_mass((float4)(h2 + p00, p01, h2 + p11, 0.0f), frac);

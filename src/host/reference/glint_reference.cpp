@@ -19,8 +19,14 @@
 // control points (convex hull property). The footprint window is covered by cells; each is
 // subdivided adaptively, skipping sub-patches whose normal bound is more than 10 sigma_r from s
 // or whose footprint weight is below 1e-14 of the peak, until a patch spans at most
-// kappa sigma_r in n and one footprint standard deviation; leaves get a tensor Gauss-Legendre
-// rule. The integrand never straddles a cell edge (where Catmull-Rom is only C¹).
+// kappa sigma_r in n and one footprint standard deviation; such leaves get a tensor
+// Gauss-Legendre rule. Where n is nearly affine but changes fast in one direction only (the strip
+// a brushed map's ridge draws), a "ridge leaf" integrates across the strip adaptively instead
+// (see ridgeLeaf). The integrand never straddles a cell edge (where Catmull-Rom is only C¹).
+// Special routes: a point footprint is one evaluation; a rank-1 (or far thinner than the ridge)
+// footprint is a 1D integral along its line, split at the cell edges and subdivided the same
+// way; a footprint covering the map more than 4 times integrates one period of the map against
+// the periodised footprint (exact image sum or Poisson sum, whichever is shorter).
 #include "reference/glint_reference.h"
 
 #include <algorithm>
@@ -707,11 +713,132 @@ double lineIntegral(InterpQuery& Q, double U, double V, double sigma, double dx,
     return sum * Q.normR / std::sqrt(2 * kPi);
 }
 
-// Full-rank footprint over the window's cells, each subdivided adaptively.
+// Footprint weight exp(-q/2) (q = Δᵀ Sigma_p⁻¹ Δ, Δ = u - u_p), or its periodisation over the
+// map's repeats when the window covers the map many times: then every image the texel sees is
+// summed, either directly (images whose q stays within the 1e-14 cut) or, when that needs more
+// terms, by the Poisson sum (the Fourier series of the periodised Gaussian; coefficients down to
+// 1e-17 of the mean). Both are exact to ~1e-14; the mode only changes the cost.
+struct FootprintWeight {
+    double M[3];                                 // Sigma_p⁻¹
+    enum Mode { Window, Images, Fourier } mode = Window;
+    std::vector<std::array<double, 2>> images;   // offsets (kx W, ky H)
+    struct Term {
+        int m1, m2;
+        double w;
+    };
+    std::vector<Term> fourier;  // m in a half plane (m2 > 0, or m2 = 0 and m1 > 0)
+    double fourierMean = 0;     // the m = 0 term
+    int m1Max = 0, m2Max = 0, W = 1, H = 1;
+    mutable std::vector<double> p1re, p1im, p2re, p2im;  // powers of exp(2 pi i x / W), exp(2 pi i y / H)
+    std::vector<std::array<double, 2>> active;   // images that reach the current leaf
+
+    double q(double x, double y) const { return M[0] * x * x + 2 * M[1] * x * y + M[2] * y * y; }
+    // min of q over the rectangle, over all images
+    double minQ(double x0, double x1, double y0, double y1) const {
+        if (mode == Window) return boxMinQuad(M[0], M[1], M[2], x0, x1, y0, y1);
+        if (mode == Fourier) return 0;
+        double best = std::numeric_limits<double>::infinity();
+        for (const auto& o : images) best = std::min(best, boxMinQuad(M[0], M[1], M[2], x0 + o[0], x1 + o[0], y0 + o[1], y1 + o[1]));
+        return best;
+    }
+    void prepareLeaf(double x0, double x1, double y0, double y1) {
+        if (mode != Images) return;
+        active.clear();
+        for (const auto& o : images)
+            if (boxMinQuad(M[0], M[1], M[2], x0 + o[0], x1 + o[0], y0 + o[1], y1 + o[1]) <= kMahal2Max) active.push_back(o);
+    }
+    // Weights on the tensor grid (X0 + w gx_k, Y0 + h gx_l) of a leaf, out[l * n + k] (Images and
+    // Fourier modes; Window mode folds the weight into the integrand's exponent instead).
+    void grid(double X0, double w, double Y0, double h, const std::vector<double>& gx, std::vector<double>& out) const {
+        const int n = static_cast<int>(gx.size());
+        out.assign(static_cast<size_t>(n) * n, 0.0);
+        if (mode == Images) {
+            for (int l = 0; l < n; ++l)
+                for (int k = 0; k < n; ++k) {
+                    double v = 0;
+                    for (const auto& o : active) v += std::exp(-0.5 * q(X0 + w * gx[k] + o[0], Y0 + h * gx[l] + o[1]));
+                    out[static_cast<size_t>(l) * n + k] = v;
+                }
+            return;
+        }
+        // Fourier: exp(2 pi i m1 x / W) and exp(2 pi i m2 y / H) per grid line, then the sum.
+        const int n1 = 2 * m1Max + 1, n2 = m2Max + 1;
+        std::vector<double> xr(static_cast<size_t>(n) * n1), xi(xr.size()), yr(static_cast<size_t>(n) * n2), yi(yr.size());
+        for (int k = 0; k < n; ++k) {
+            const double a = 2 * kPi * (X0 + w * gx[k]) / W, c = std::cos(a), sn = std::sin(a);
+            double* re = &xr[static_cast<size_t>(k) * n1];
+            double* im = &xi[static_cast<size_t>(k) * n1];
+            re[m1Max] = 1;
+            im[m1Max] = 0;
+            for (int j = 1; j <= m1Max; ++j) {
+                re[m1Max + j] = re[m1Max + j - 1] * c - im[m1Max + j - 1] * sn;
+                im[m1Max + j] = re[m1Max + j - 1] * sn + im[m1Max + j - 1] * c;
+                re[m1Max - j] = re[m1Max + j];
+                im[m1Max - j] = -im[m1Max + j];
+            }
+            const double b = 2 * kPi * (Y0 + h * gx[k]) / H, cb = std::cos(b), sb = std::sin(b);
+            double* r2 = &yr[static_cast<size_t>(k) * n2];
+            double* i2 = &yi[static_cast<size_t>(k) * n2];
+            r2[0] = 1;
+            i2[0] = 0;
+            for (int j = 1; j <= m2Max; ++j) {
+                r2[j] = r2[j - 1] * cb - i2[j - 1] * sb;
+                i2[j] = r2[j - 1] * sb + i2[j - 1] * cb;
+            }
+        }
+        for (int l = 0; l < n; ++l)
+            for (int k = 0; k < n; ++k) {
+                const double* re = &xr[static_cast<size_t>(k) * n1];
+                const double* im = &xi[static_cast<size_t>(k) * n1];
+                const double* r2 = &yr[static_cast<size_t>(l) * n2];
+                const double* i2 = &yi[static_cast<size_t>(l) * n2];
+                double v = fourierMean;
+                for (const Term& f : fourier) v += f.w * (re[m1Max + f.m1] * r2[f.m2] - im[m1Max + f.m1] * i2[f.m2]);
+                out[static_cast<size_t>(l) * n + k] = v;
+            }
+    }
+    // weight times exp(-e)
+    double times(double x, double y, double e) const {
+        if (mode == Window) return std::exp(-0.5 * q(x, y) - e);
+        double w = 0;
+        if (mode == Images) {
+            for (const auto& o : active) w += std::exp(-0.5 * q(x + o[0], y + o[1]));
+        } else {
+            // Re Σ w_m exp(2 pi i (m1 x / W + m2 y / H)) from powers of the two base phases
+            const double c1 = std::cos(2 * kPi * x / W), s1 = std::sin(2 * kPi * x / W);
+            const double c2 = std::cos(2 * kPi * y / H), s2 = std::sin(2 * kPi * y / H);
+            const int o = m1Max;
+            p1re[o] = 1;
+            p1im[o] = 0;
+            for (int k = 1; k <= m1Max; ++k) {
+                p1re[o + k] = p1re[o + k - 1] * c1 - p1im[o + k - 1] * s1;
+                p1im[o + k] = p1re[o + k - 1] * s1 + p1im[o + k - 1] * c1;
+                p1re[o - k] = p1re[o + k];
+                p1im[o - k] = -p1im[o + k];
+            }
+            p2re[0] = 1;
+            p2im[0] = 0;
+            for (int k = 1; k <= m2Max; ++k) {
+                p2re[k] = p2re[k - 1] * c2 - p2im[k - 1] * s2;
+                p2im[k] = p2re[k - 1] * s2 + p2im[k - 1] * c2;
+            }
+            w = fourierMean;
+            for (const Term& f : fourier)
+                w += f.w * (p1re[o + f.m1] * p2re[f.m2] - p1im[o + f.m1] * p2im[f.m2]);
+        }
+        return w * std::exp(-e);
+    }
+};
+
+// Full-rank footprint over the window's cells (or over one period of the map with the
+// periodised weight), each subdivided adaptively.
 double areaIntegral(InterpQuery& Q, double U, double V, const Eig2& E) {
     const double e[2][2] = {{E.c, E.s}, {-E.s, E.c}};
     const double lam[2] = {E.l1, E.l2};
-    double M[3] = {0, 0, 0}, C[3] = {0, 0, 0};  // Sigma_p⁻¹ and Sigma_p
+    FootprintWeight FW;
+    double* M = FW.M;
+    double C[3] = {0, 0, 0};  // Sigma_p
+    M[0] = M[1] = M[2] = 0;
     for (int k = 0; k < 2; ++k) {
         M[0] += e[k][0] * e[k][0] / lam[k];
         M[1] += e[k][0] * e[k][1] / lam[k];
@@ -727,7 +854,7 @@ double areaIntegral(InterpQuery& Q, double U, double V, const Eig2& E) {
     const int W = Q.map.width, H = Q.map.height;
 
     const double d2 = kMahal2Max;
-    const double ymax = std::sqrt(d2 * C[2]), xmaxAll = std::sqrt(d2 * C[0]);
+    const double ymax = std::sqrt(d2 * C[2]), xmax = std::sqrt(d2 * C[0]);
     const double condVar = C[0] - C[1] * C[1] / C[2];  // var(x | y)
     // y of the leftmost / rightmost point of the ellipse
     const double yLeft = -std::sqrt(d2 / C[0]) * C[1], yRight = -yLeft;
@@ -735,20 +862,77 @@ double areaIntegral(InterpQuery& Q, double U, double V, const Eig2& E) {
         const double r = std::max(0.0, d2 - y * y / C[2]);
         return C[1] / C[2] * y + sign * std::sqrt(r * std::max(condVar, 0.0));
     };
+    auto ellipseRowRange = [&](double v0, double v1, double& xl, double& xr) {
+        v0 = std::max(v0, -ymax);
+        v1 = std::min(v1, ymax);
+        if (v0 > v1) return false;
+        xl = xEdge(std::clamp(yLeft, v0, v1), -1.0);
+        xr = xEdge(std::clamp(yRight, v0, v1), 1.0);
+        return true;
+    };
 
+    // Cells the window touches (rows of cells with their ellipse extents).
     const auto jLo = static_cast<std::int64_t>(std::ceil(-ymax - 1.5 + fy)) - 1;
     const auto jHi = static_cast<std::int64_t>(std::floor(ymax - 0.5 + fy)) + 1;
-    // Cell-level normal boxes once per torus cell when the window covers the map several times.
-    std::vector<Box> torusBoxes;
-    {
-        double cells = 0;
-        for (std::int64_t jr = jLo; jr <= jHi; ++jr) cells += 2 * xmaxAll + 3;
-        if (cells > 2.0 * W * H) {
-            torusBoxes.resize(static_cast<size_t>(W) * H);
-            for (int j = 0; j < H; ++j)
-                for (int i = 0; i < W; ++i) torusBoxes[static_cast<size_t>(j) * W + i] = bezBox(cellBezier(Q.map, i, j));
+    double windowCells = 0;
+    for (std::int64_t jr = jLo; jr <= jHi; ++jr) {
+        const double by0 = static_cast<double>(jr) + 0.5 - fy;
+        double xl, xr;
+        if (ellipseRowRange(by0, by0 + 1, xl, xr)) windowCells += xr - xl + 3;
+    }
+    // Base period: cells i0 - ip in [iB, iB + W), Δ within about ±(W/2 + 1).
+    const std::int64_t iB = -(W / 2), jB = -(H / 2);
+    if (Q.opt.periodise && windowCells > 4.0 * W * H) {
+        // images whose shifted base period meets the ellipse
+        const double bx0 = static_cast<double>(iB) + 0.5 - fx, by0 = static_cast<double>(jB) + 0.5 - fy;
+        std::vector<std::array<double, 2>> images;
+        const auto kyMax = static_cast<std::int64_t>(std::ceil((ymax + H + 2.0) / H));
+        const auto kxMax = static_cast<std::int64_t>(std::ceil((xmax + W + 2.0) / W));
+        for (std::int64_t ky = -kyMax; ky <= kyMax; ++ky)
+            for (std::int64_t kx = -kxMax; kx <= kxMax; ++kx) {
+                const double ox = static_cast<double>(kx) * W, oy = static_cast<double>(ky) * H;
+                if (boxMinQuad(M[0], M[1], M[2], bx0 + ox, bx0 + ox + W, by0 + oy, by0 + oy + H) <= d2)
+                    images.push_back({ox, oy});
+            }
+        // Poisson sum: G_per(Δ) = (1/WH) Σ_m exp(-2 π² νᵀ Sigma_p ν) cos(2 π ν·Δ), ν = (m1/W, m2/H)
+        std::vector<FootprintWeight::Term> fourier;
+        const double lnCut = std::log(1e17);
+        // ν-ellipse 2 π² νᵀ C ν <= lnCut: |m1| <= W sqrt(lnCut C11 / (2 π² det C)), likewise m2
+        const double detC = lam[0] * lam[1];
+        const auto m1Max = static_cast<std::int64_t>(std::floor(W * std::sqrt(lnCut * C[2] / (2 * kPi * kPi * detC))));
+        const auto m2Max = static_cast<std::int64_t>(std::floor(H * std::sqrt(lnCut * C[0] / (2 * kPi * kPi * detC))));
+        bool fourierOk = static_cast<double>(m1Max) * static_cast<double>(m2Max) < 4.0 * images.size();
+        if (fourierOk) {
+            for (std::int64_t m2 = 0; m2 <= m2Max; ++m2)
+                for (std::int64_t m1 = -m1Max; m1 <= m1Max; ++m1) {
+                    if (m2 == 0 && m1 <= 0) continue;  // half plane; m = 0 separately
+                    const double nx = static_cast<double>(m1) / W, ny = static_cast<double>(m2) / H;
+                    const double ex = 2 * kPi * kPi * (C[0] * nx * nx + 2 * C[1] * nx * ny + C[2] * ny * ny);
+                    if (ex > lnCut) continue;
+                    // the weight is G_per / normP; cos(2 π ν·Δ) with Δ measured from u_p
+                    fourier.push_back({static_cast<int>(m1), static_cast<int>(m2), 2 * std::exp(-ex) / (W * H * normP)});
+                }
+            fourierOk = fourier.size() < images.size();
+        }
+        if (fourierOk) {
+            FW.mode = FootprintWeight::Fourier;
+            FW.fourier = std::move(fourier);
+            FW.fourierMean = 1.0 / (W * H * normP);
+            FW.m1Max = static_cast<int>(m1Max);
+            FW.m2Max = static_cast<int>(m2Max);
+            FW.W = W;
+            FW.H = H;
+            FW.p1re.assign(2 * m1Max + 1, 0.0);
+            FW.p1im.assign(2 * m1Max + 1, 0.0);
+            FW.p2re.assign(m2Max + 1, 0.0);
+            FW.p2im.assign(m2Max + 1, 0.0);
+        } else {
+            FW.mode = FootprintWeight::Images;
+            FW.images = std::move(images);
         }
     }
+    const bool periodic = FW.mode != FootprintWeight::Window;
+    Q.st.path = FW.mode == FootprintWeight::Window ? "window" : FW.mode == FootprintWeight::Images ? "images" : "fourier";
 
     const double cut2 = kNormalCut * kNormalCut * Q.sigmaR * Q.sigmaR;
     const double ext = Q.opt.kappa * Q.sigmaR, mahMax = Q.opt.maxMahalanobis;
@@ -756,7 +940,7 @@ double areaIntegral(InterpQuery& Q, double U, double V, const Eig2& E) {
     const int ng = static_cast<int>(G.x.size());
     std::vector<std::array<double, 4>> basis(ng);
     for (int k = 0; k < ng; ++k) bern3(G.x[k], basis[k].data());
-    auto quad = [&](double x, double y) { return M[0] * x * x + 2 * M[1] * x * y + M[2] * y * y; };
+    auto quad = [&](double x, double y) { return FW.q(x, y); };
 
     // Ridge leaf: a patch on which n is affine to within kappa sigma_r (the Bezier points'
     // deviation from their least-squares plane bounds it) and changes by at most kappa sigma_r
@@ -796,6 +980,7 @@ double areaIntegral(InterpQuery& Q, double U, double V, const Eig2& E) {
         if (!(s1 > 0)) return false;
         const double s2 = std::fabs(g[0][0] * g[1][1] - g[0][1] * g[1][0]) / s1;
         if (s2 * std::hypot(w, h) > ext) return false;
+        FW.prepareLeaf(X0, X1, Y0, Y1);
         const double u1x = (g[0][0] * v1x + g[0][1] * v1y) / s1, u1y = (g[1][0] * v1x + g[1][1] * v1y) / s1;
         const double cx = 0.5 * (X0 + X1), cy = 0.5 * (Y0 + Y1);
         // The plane puts the ridge at alpha* = u1·(s - n_c) / sigma_1 for every beta (G v2 ⊥ u1).
@@ -839,13 +1024,13 @@ double areaIntegral(InterpQuery& Q, double U, double V, const Eig2& E) {
                 double n[2];
                 bezEval(z, std::clamp((ux - X0) / w, 0.0, 1.0), std::clamp((uy - Y0) / h, 0.0, 1.0), n, nullptr);
                 const double ex = n[0] - Q.sx, ey = n[1] - Q.sy;
-                acc += outer.w[kb] * std::exp(-0.5 * quad(ux, uy) - (ex * ex + ey * ey) * Q.inv2sr2);
+                acc += outer.w[kb] * FW.times(ux, uy, (ex * ex + ey * ey) * Q.inv2sr2);
             }
             evals += static_cast<int>(outer.x.size());
             return acc * (bHi - bLo);
         };
         int gkEvals = 0;
-        const double acc = adaptiveGK(F, bp, nbp, 1e-9, 0.0, &gkEvals);
+        const double acc = adaptiveGK(F, bp, nbp, 1e-7, 0.0, &gkEvals);
         ++Q.st.evaluated;
         Q.st.integrandEvals += evals;
         total += acc;
@@ -857,73 +1042,82 @@ double areaIntegral(InterpQuery& Q, double U, double V, const Eig2& E) {
         Bez z;
     };
     std::vector<Patch> stack;
+    std::vector<double> gridW;
     double sum = 0;
-    for (std::int64_t jr = jLo; jr <= jHi; ++jr) {
-        // cell row jr spans Δv = v - v_p in [by0, by0 + 1]
-        const double by0 = static_cast<double>(jr) + 0.5 - fy;
-        const double v0 = std::max(by0, -ymax), v1 = std::min(by0 + 1, ymax);
-        if (v0 > v1) continue;
-        const double xl = xEdge(std::clamp(yLeft, v0, v1), -1.0), xr = xEdge(std::clamp(yRight, v0, v1), 1.0);
-        const auto iLo = static_cast<std::int64_t>(std::ceil(xl - 1.5 + fx)) - 1;
-        const auto iHi = static_cast<std::int64_t>(std::floor(xr - 0.5 + fx)) + 1;
-        for (std::int64_t ir = iLo; ir <= iHi; ++ir) {
-            const double bx0 = static_cast<double>(ir) + 0.5 - fx;
-            if (boxMinQuad(M[0], M[1], M[2], bx0, bx0 + 1, by0, by0 + 1) > d2) continue;
-            const std::int64_t i0 = ip + ir, j0 = jp + jr;
-            if (!torusBoxes.empty()) {
-                const Box& tb = torusBoxes[static_cast<size_t>(wrapIndex(j0, H) * W + wrapIndex(i0, W))];
-                if (boxDist2(tb, Q.sx, Q.sy) > cut2) continue;
-            }
-            ++Q.st.candidates;
-            stack.push_back({0, 1, 0, 1, cellBezier(Q.map, i0, j0)});
-            while (!stack.empty()) {
-                const Patch p = stack.back();
-                stack.pop_back();
-                const double X0 = bx0 + p.x0, X1 = bx0 + p.x1, Y0 = by0 + p.y0, Y1 = by0 + p.y1;
-                if (boxMinQuad(M[0], M[1], M[2], X0, X1, Y0, Y1) > d2) continue;
-                const Box box = bezBox(p.z);
-                if (boxDist2(box, Q.sx, Q.sy) > cut2) continue;
-                const double w = p.x1 - p.x0, h = p.y1 - p.y0;
-                const double mah = std::sqrt(std::max(quad(w, h), quad(w, -h)));
-                const bool tiny = std::max(w, h) < 1e-12;
-                if (!tiny && mah <= mahMax && boxExtent(box) > ext && ridgeLeaf(p.z, X0, X1, Y0, Y1, sum)) continue;
-                if (!tiny && (boxExtent(box) > ext || mah > mahMax)) {
-                    const double rx = std::max(bezVariation(p.z, 0) / ext, w * std::sqrt(M[0]) / mahMax);
-                    const double ry = std::max(bezVariation(p.z, 1) / ext, h * std::sqrt(M[2]) / mahMax);
-                    Patch lo = p, hi = p;
-                    if (rx >= ry) {
-                        splitBez(p.z, 0, lo.z, hi.z);
-                        lo.x1 = hi.x0 = 0.5 * (p.x0 + p.x1);
-                    } else {
-                        splitBez(p.z, 1, lo.z, hi.z);
-                        lo.y1 = hi.y0 = 0.5 * (p.y0 + p.y1);
-                    }
-                    stack.push_back(lo);
-                    stack.push_back(hi);
-                    continue;
+    auto doCell = [&](std::int64_t ir, std::int64_t jr) {
+        // cell (ip + ir, jp + jr) spans Δ = u - u_p in [bx0, bx0 + 1] x [by0, by0 + 1]
+        const double bx0 = static_cast<double>(ir) + 0.5 - fx, by0 = static_cast<double>(jr) + 0.5 - fy;
+        if (FW.minQ(bx0, bx0 + 1, by0, by0 + 1) > d2) return;
+        const Bez cell = cellBezier(Q.map, ip + ir, jp + jr);
+        if (boxDist2(bezBox(cell), Q.sx, Q.sy) > cut2) return;
+        ++Q.st.candidates;
+        stack.push_back({0, 1, 0, 1, cell});
+        while (!stack.empty()) {
+            const Patch p = stack.back();
+            stack.pop_back();
+            const double X0 = bx0 + p.x0, X1 = bx0 + p.x1, Y0 = by0 + p.y0, Y1 = by0 + p.y1;
+            if (FW.minQ(X0, X1, Y0, Y1) > d2) continue;
+            const Box box = bezBox(p.z);
+            if (boxDist2(box, Q.sx, Q.sy) > cut2) continue;
+            const double w = p.x1 - p.x0, h = p.y1 - p.y0;
+            const double mah = std::sqrt(std::max(quad(w, h), quad(w, -h)));
+            const bool tiny = std::max(w, h) < 1e-12;
+            // A ridge leaf costs about as much as 16 tensor leaves: only where n spans > 4 kappa sigma_r.
+            if (!tiny && mah <= mahMax && boxExtent(box) > 4 * ext && ridgeLeaf(p.z, X0, X1, Y0, Y1, sum)) continue;
+            if (!tiny && (boxExtent(box) > ext || mah > mahMax)) {
+                const double rx = std::max(bezVariation(p.z, 0) / ext, w * std::sqrt(M[0]) / mahMax);
+                const double ry = std::max(bezVariation(p.z, 1) / ext, h * std::sqrt(M[2]) / mahMax);
+                Patch lo = p, hi = p;
+                if (rx >= ry) {
+                    splitBez(p.z, 0, lo.z, hi.z);
+                    lo.x1 = hi.x0 = 0.5 * (p.x0 + p.x1);
+                } else {
+                    splitBez(p.z, 1, lo.z, hi.z);
+                    lo.y1 = hi.y0 = 0.5 * (p.y0 + p.y1);
                 }
-                ++Q.st.evaluated;
-                double acc = 0;
-                for (int ky = 0; ky < ng; ++ky) {
-                    const double* by = basis[ky].data();
-                    double col[2][4];
-                    for (int k = 0; k < 2; ++k)
-                        for (int a = 0; a < 4; ++a)
-                            col[k][a] = by[0] * p.z.c[k][a][0] + by[1] * p.z.c[k][a][1] + by[2] * p.z.c[k][a][2] +
-                                        by[3] * p.z.c[k][a][3];
-                    const double dv = Y0 + h * G.x[ky];
-                    for (int kx = 0; kx < ng; ++kx) {
-                        const double* bx = basis[kx].data();
-                        const double nx = bx[0] * col[0][0] + bx[1] * col[0][1] + bx[2] * col[0][2] + bx[3] * col[0][3];
-                        const double ny = bx[0] * col[1][0] + bx[1] * col[1][1] + bx[2] * col[1][2] + bx[3] * col[1][3];
-                        const double du = X0 + w * G.x[kx];
-                        const double ex = nx - Q.sx, ey = ny - Q.sy;
-                        acc += G.w[kx] * G.w[ky] * std::exp(-0.5 * quad(du, dv) - (ex * ex + ey * ey) * Q.inv2sr2);
-                    }
-                }
-                Q.st.integrandEvals += ng * ng;
-                sum += acc * w * h;
+                stack.push_back(lo);
+                stack.push_back(hi);
+                continue;
             }
+            ++Q.st.evaluated;
+            FW.prepareLeaf(X0, X1, Y0, Y1);
+            if (periodic) FW.grid(X0, w, Y0, h, G.x, gridW);
+            double acc = 0;
+            for (int ky = 0; ky < ng; ++ky) {
+                const double* by = basis[ky].data();
+                double col[2][4];
+                for (int k = 0; k < 2; ++k)
+                    for (int a = 0; a < 4; ++a)
+                        col[k][a] = by[0] * p.z.c[k][a][0] + by[1] * p.z.c[k][a][1] + by[2] * p.z.c[k][a][2] +
+                                    by[3] * p.z.c[k][a][3];
+                const double dv = Y0 + h * G.x[ky];
+                for (int kx = 0; kx < ng; ++kx) {
+                    const double* bx = basis[kx].data();
+                    const double nx = bx[0] * col[0][0] + bx[1] * col[0][1] + bx[2] * col[0][2] + bx[3] * col[0][3];
+                    const double ny = bx[0] * col[1][0] + bx[1] * col[1][1] + bx[2] * col[1][2] + bx[3] * col[1][3];
+                    const double du = X0 + w * G.x[kx];
+                    const double ex = nx - Q.sx, ey = ny - Q.sy;
+                    const double r2 = (ex * ex + ey * ey) * Q.inv2sr2;
+                    acc += G.w[kx] * G.w[ky] *
+                           (periodic ? gridW[static_cast<size_t>(ky) * ng + kx] * std::exp(-r2)
+                                     : std::exp(-0.5 * quad(du, dv) - r2));
+                }
+            }
+            Q.st.integrandEvals += ng * ng;
+            sum += acc * w * h;
+        }
+    };
+    if (periodic) {
+        for (std::int64_t jr = jB; jr < jB + H; ++jr)
+            for (std::int64_t ir = iB; ir < iB + W; ++ir) doCell(ir, jr);
+    } else {
+        for (std::int64_t jr = jLo; jr <= jHi; ++jr) {
+            const double by0 = static_cast<double>(jr) + 0.5 - fy;
+            double xl, xr;
+            if (!ellipseRowRange(by0, by0 + 1, xl, xr)) continue;
+            const auto iLo = static_cast<std::int64_t>(std::ceil(xl - 1.5 + fx)) - 1;
+            const auto iHi = static_cast<std::int64_t>(std::floor(xr - 0.5 + fx)) + 1;
+            for (std::int64_t ir = iLo; ir <= iHi; ++ir) doCell(ir, jr);
         }
     }
     return sum * normP * Q.normR;
@@ -964,6 +1158,7 @@ double pndfInterpolant(const NormalMapD& map, const FootprintD& fp, double sx, d
         const double dx = n[0] - sx, dy = n[1] - sy;
         result = Q.normR * std::exp(-(dx * dx + dy * dy) * Q.inv2sr2);
         Q.st.integrandEvals = 1;
+        Q.st.path = "point";
     } else {
         bool line = E.l2 == 0;
         // A full-rank footprint much thinner than the ridge: integrating across it changes D by
@@ -973,6 +1168,7 @@ double pndfInterpolant(const NormalMapD& map, const FootprintD& fp, double sx, d
         if (line) {
             Q.rule = gaussLegendre01(opt.order + 2);
             result = lineIntegral(Q, fp.u, fp.v, std::sqrt(E.l1), E.c, E.s);
+            Q.st.path = "line";
         } else {
             result = areaIntegral(Q, fp.u, fp.v, E);
         }
@@ -981,6 +1177,7 @@ double pndfInterpolant(const NormalMapD& map, const FootprintD& fp, double sx, d
         stats->candidates += Q.st.candidates;
         stats->evaluated += Q.st.evaluated;
         stats->integrandEvals += Q.st.integrandEvals;
+        stats->path = Q.st.path;
     }
     return result;
 }

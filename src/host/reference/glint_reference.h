@@ -51,11 +51,14 @@ struct FootprintD {
     double s00 = 0, s01 = 0, s11 = 0;
 };
 
-// Work counters, for cost reports and tests.
+// Work counters, for cost reports and tests (accumulated over calls).
 struct QueryStats {
-    std::int64_t candidates = 0;      // elements in the spatial window / cells or line segments visited
-    std::int64_t evaluated = 0;       // elements integrated / leaf patches integrated
+    std::int64_t candidates = 0;      // elements in the spatial window / interpolant cells or line segments visited
+    std::int64_t evaluated = 0;       // elements integrated (after pruning) / interpolant leaves integrated
     std::int64_t integrandEvals = 0;  // integrand evaluations in total
+    // pndfInterpolant's route: "point", "line", "window", "images" or "fourier" (the last two
+    // integrate one period of the map against the periodised footprint, see the .cpp)
+    const char* path = "";
 };
 
 struct ElementOptions {
@@ -70,8 +73,12 @@ struct ElementOptions {
 };
 
 // Element-model P-NDF. Elements: every lattice point with N(u_p - u_i; 0, sigma_h² I + Sigma_p)
-// >= 1e-14 of its maximum, wrapped into the map. Accuracy: about 1e-9 relative (see the tests),
-// plus an absolute floor far below any value a float kernel can represent.
+// >= 1e-14 of its maximum, wrapped into the map. Accuracy better than 1e-9 relative for
+// sigma_r in [1e-5, 1e-1] (measured: 2e-11 against exact linear-map values, 3e-13 against a
+// brute-force 2D quadrature of the definition, 2e-10 for each 1D factor out to 19 standard
+// deviations of the ridge, exactly 0 beyond: a floor near exp(-180) of the peak). Cost on one
+// core: about 0.15 ms at sigma_p = 1 texel, 1 ms at 3, 5-15 ms at 10, 0.1-0.3 s at 30, 1-3 s
+// at 100 (it grows with the window's element count, ~1e6 at 100).
 double pndfElements(const NormalMapD& map, const FootprintD& fp, double sx, double sy, double sigmaR,
                     double sigmaH = kDefaultSigmaH);
 double pndfElements(const NormalMapD& map, const FootprintD& fp, double sx, double sy, double sigmaR,
@@ -87,10 +94,17 @@ struct InterpolantOptions {
     double kappa = 3.0;
     double maxMahalanobis = 1.0;
     int order = 8;
+    // When the footprint's window covers the map more than 4 times, integrate one period against
+    // the periodised footprint instead (same value, far cheaper for large footprints).
+    bool periodise = true;
 };
 
 // Interpolant P-NDF by adaptive brute force over the footprint (see the .cpp). Accuracy about
-// 1e-6 relative at the defaults (measured against exact results in the tests).
+// 1e-8 relative at the defaults (measured against a dense grid, a tightened run, and exact
+// constant/linear maps to 5e-11); sub-patches whose normal range stays 10 sigma_r from s are
+// skipped, an absolute floor of exp(-50) / (2 pi sigma_r²). Cost on one core, 256² maps:
+// ~0.3-2 ms at sigma_p = 1, 2-5 ms at 3, 10-130 ms at 10, 0.06-0.6 s at 30, 0.1-1.4 s at 100
+// (periodised); on a map larger than the window it grows with the window's area.
 double pndfInterpolant(const NormalMapD& map, const FootprintD& fp, double sx, double sy, double sigmaR);
 double pndfInterpolant(const NormalMapD& map, const FootprintD& fp, double sx, double sy, double sigmaR,
                        const InterpolantOptions& options, QueryStats* stats = nullptr);
