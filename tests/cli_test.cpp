@@ -332,4 +332,27 @@ TEST(Cli, InterruptedRenderKeepsAccumulatedImage) {
     fs::remove(checkpoint);
 }
 
+// The glint tools: make-normalmap writes a map, glint-ndf draws its P-NDF and reports the kernel
+// against the double reference; bad arguments and missing maps exit 1 with a message.
+TEST(Cli, GlintToolsWriteTheirImagesAndRefuseBadInput) {
+    fs::path dir = fs::temp_directory_path() / ("kettle_cli_glints_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    std::string map = (dir / "b.png").string(), ndf = (dir / "ndf.png").string();
+    CliRun m = runKettle("make-normalmap brushed --size 64 --seed 2 --outfile " + map);
+    EXPECT_EQ(m.exitCode, 0) << m.output;
+    EXPECT_TRUE(fs::exists(map));
+    CliRun g = runKettle("glint-ndf " + map + " --center 0.3 0.7 --footprint 2 --sigma-r 0.01 --resolution 24 -o " + ndf);
+    EXPECT_EQ(g.exitCode, 0) << g.output;
+    EXPECT_TRUE(fs::exists(ndf));
+    std::smatch worst;
+    ASSERT_TRUE(std::regex_search(g.output, worst, std::regex("where D > 1e-3 peak: ([0-9.e+-]+)"))) << g.output;
+    EXPECT_LT(std::stod(worst[1]), 1e-3) << g.output;
+    EXPECT_EQ(runKettle("make-normalmap wavy --outfile " + map).exitCode, 1);
+    CliRun missing = runKettle("glint-ndf " + (dir / "none.png").string() + " -o " + ndf);
+    EXPECT_EQ(missing.exitCode, 1);
+    EXPECT_NE(missing.output.find("no such file"), std::string::npos) << missing.output;
+    EXPECT_EQ(runKettle("glint-ndf " + map + " --sigma-r -1 -o " + ndf).exitCode, 1);
+    fs::remove_all(dir);
+}
+
 }  // namespace kettle
