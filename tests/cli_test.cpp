@@ -352,6 +352,8 @@ TEST(Cli, GlintToolsWriteTheirImagesAndRefuseBadInput) {
     EXPECT_EQ(missing.exitCode, 1);
     EXPECT_NE(missing.output.find("no such file"), std::string::npos) << missing.output;
     EXPECT_EQ(runKettle("glint-ndf " + map + " --sigma-r -1 -o " + ndf).exitCode, 1);
+    EXPECT_EQ(runKettle("glint-ndf " + map + " --center abc 0.5 -o " + ndf).exitCode, 1);
+    EXPECT_EQ(runKettle("glint-ndf " + map + " --center nan 0.5 -o " + ndf).exitCode, 1);
     fs::remove_all(dir);
 }
 

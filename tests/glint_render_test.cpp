@@ -12,19 +12,25 @@ namespace kettle {
 namespace {
 using namespace test;
 
-SceneNormalMap constantNormalMap(glm::vec2 nxy, int size = 16) {
+// A normal map from (x, y) in [0, 1)^2 (y up, as v) to the normal's (x, y).
+SceneNormalMap fieldNormalMap(int size, glm::vec2 (*nxy)(glm::vec2)) {
     SceneNormalMap m;
     m.width = m.height = size;
-    m.filename = "<constant>";
-    float nz = std::sqrt(1.0f - glm::dot(nxy, nxy));
-    for (int i = 0; i < size * size; ++i) m.normals.insert(m.normals.end(), {nxy.x, nxy.y, nz});
+    m.filename = "<field>";
+    for (int row = 0; row < size; ++row)
+        for (int x = 0; x < size; ++x) {
+            glm::vec2 n = nxy({(x + 0.5f) / size, (size - 1 - row + 0.5f) / size});
+            m.normals.insert(m.normals.end(), {n.x, n.y, std::sqrt(1.0f - glm::dot(n, n))});
+        }
     return m;
 }
 
-// Camera 4 above the plane looking down (image up = world +y), a point light beside the camera.
-Scene plateScene(glm::vec2 nxy, bool glint) {
-    Scene s = baseScene(64, {0, 0, 4}, {0, 0, 0}, {0, 1, 0}, 40.0f);
-    s.normalMaps.push_back(constantNormalMap(nxy));
+// Camera 4 above (below: 4 under) the plate looking at it (image up = world +y), a point light
+// beside the camera. The plate's uv runs with world x, y; seen from below it shows its back.
+Scene plateScene(const SceneNormalMap& map, bool glint, bool below = false) {
+    float z = below ? -4.0f : 4.0f;
+    Scene s = baseScene(64, {0, 0, z}, {0, 0, 0}, {0, 1, 0}, 40.0f);
+    s.normalMaps.push_back(map);
     SceneMaterial m;
     m.type = glint ? SceneMaterial::Type::Glint : SceneMaterial::Type::Conductor;
     m.eta = glm::vec3(1.0f);
@@ -33,13 +39,19 @@ Scene plateScene(glm::vec2 nxy, bool glint) {
     m.sigmaR = 0.02f;
     m.alphaX = m.alphaY = glint ? 0.0f : 0.028f;  // GGX of about the same spread (sqrt(2) sigma_r)
     addQuad(s, 2.0f, addMaterial(s, m), 1.0f);
-    addLight(s, SceneLight::Type::Point, glm::vec3(20.0f), {0, 0, 4.01f});
+    addLight(s, SceneLight::Type::Point, glm::vec3(20.0f), {0, 0, z * 1.0025f});
     s.integrator.maxDepth = 1;
     return s;
 }
 
-// Intensity-weighted centroid of the image (pixels).
-glm::vec2 centroid(const Image& img) {
+SceneNormalMap constantNormalMap(glm::vec2 nxy) {
+    static glm::vec2 n;
+    n = nxy;
+    return fieldNormalMap(16, [](glm::vec2) { return n; });
+}
+
+// Intensity-weighted centroid of the image (pixels) and total.
+glm::vec3 centroid(const Image& img) {
     double sx = 0, sy = 0, sw = 0;
     for (int y = 0; y < img.height; ++y)
         for (int x = 0; x < img.width; ++x) {
@@ -48,41 +60,65 @@ glm::vec2 centroid(const Image& img) {
             sy += w * (y + 0.5);
             sw += w;
         }
-    return sw > 0 ? glm::vec2(sx / sw, sy / sw) : glm::vec2(NAN);
+    return sw > 0 ? glm::vec3(sx / sw, sy / sw, sw) : glm::vec3(NAN, NAN, 0);
 }
 
-// Where the mirror highlight of a tilted normal (nx, ny, nz) lands: the plane point p whose
-// direction to the (co-located) camera and light is the normal, p = cam - 4 n / nz, projected
-// by the camera of plateScene.
-glm::vec2 predictedPixel(glm::vec2 nxy) {
+// Where the mirror highlight of a tilted map normal (nx, ny, nz) lands, for the co-located camera
+// and light. Above: the plane point p = cam - 4 n / nz; camera x = up x dir = -world x, so
+// screen (x, y) = (n.x, -n.y) / nz. Below, the facing normal is -n: p = cam + 4 n / nz and
+// camera x = +world x: screen (n.x, n.y) / nz.
+glm::vec2 predictedPixel(glm::vec2 nxy, bool below) {
     float nz = std::sqrt(1.0f - glm::dot(nxy, nxy));
-    glm::vec2 p = -4.0f * nxy / nz;  // world x, y on the plane
-    // pbrt's LookAt down -z with up +y: camera x = up x dir = (0,1,0) x (0,0,-1) = (-1, 0, 0).
     float t = std::tan(glm::radians(20.0f));
-    float sx = -p.x / 4.0f, sy = p.y / 4.0f;
+    float sx = nxy.x / nz, sy = (below ? nxy.y : -nxy.y) / nz;
     return {(sx / t + 1.0f) * 32.0f, (1.0f - sy / t) * 32.0f};
 }
 
 }  // namespace
 
 TEST(GlintRender, HighlightsSitWhereTheNormalMapPointsLikeTheNormalMappedConductor) {
-    for (glm::vec2 n : {glm::vec2(0.1f, 0.0f), glm::vec2(0.0f, 0.1f), glm::vec2(-0.08f, 0.06f)}) {
-        SCOPED_TRACE("n = (" + std::to_string(n.x) + ", " + std::to_string(n.y) + ")");
-        glm::vec2 want = predictedPixel(n);
-        glm::vec2 g = centroid(render(plateScene(n, true), 16));
-        glm::vec2 c = centroid(render(plateScene(n, false), 16));
-        EXPECT_NEAR(g.x, want.x, 1.0f);
-        EXPECT_NEAR(g.y, want.y, 1.0f);
-        EXPECT_NEAR(c.x, want.x, 1.0f);
-        EXPECT_NEAR(c.y, want.y, 1.0f);
-    }
+    for (bool below : {false, true})
+        for (glm::vec2 n : {glm::vec2(0.1f, 0.0f), glm::vec2(0.0f, 0.1f), glm::vec2(-0.08f, 0.06f)}) {
+            SCOPED_TRACE(std::string(below ? "from below, " : "from above, ") + "n = (" + std::to_string(n.x) + ", " +
+                         std::to_string(n.y) + ")");
+            glm::vec2 want = predictedPixel(n, below);
+            glm::vec3 g = centroid(render(plateScene(constantNormalMap(n), true, below), 16));
+            glm::vec3 c = centroid(render(plateScene(constantNormalMap(n), false, below), 16));
+            EXPECT_NEAR(g.x, want.x, 1.0f);
+            EXPECT_NEAR(g.y, want.y, 1.0f);
+            EXPECT_NEAR(c.x, want.x, 1.0f);
+            EXPECT_NEAR(c.y, want.y, 1.0f);
+        }
+}
+
+// Each quadrant of the map tilts its normals by 0.07 per axis so that its highlight lies inside
+// that quadrant (4 highlights): toward the plate's centre for the view from above, away from it
+// for the view from below (where the facing normal is -n). A map mirrored in u or v, or a back
+// face seen through a mirrored frame, moves every highlight into a quadrant whose normals cannot
+// make it, and the image goes dark. Both the glint and the normal-mapped conductor.
+TEST(GlintRender, QuadrantMapKeepsItsHighlightsInPlace) {
+    SceneNormalMap inward = fieldNormalMap(64, [](glm::vec2 uv) {
+        return glm::vec2(uv.x > 0.5f ? -0.07f : 0.07f, uv.y > 0.5f ? -0.07f : 0.07f);
+    });
+    SceneNormalMap outward = fieldNormalMap(64, [](glm::vec2 uv) {
+        return glm::vec2(uv.x > 0.5f ? 0.07f : -0.07f, uv.y > 0.5f ? 0.07f : -0.07f);
+    });
+    double constantTotal = centroid(render(plateScene(constantNormalMap({0.07f, 0.07f}), true), 16)).z;
+    for (bool below : {false, true})
+        for (bool glint : {true, false}) {
+            SCOPED_TRACE(std::string(below ? "from below, " : "from above, ") + (glint ? "glint" : "conductor"));
+            glm::vec3 c = centroid(render(plateScene(below ? outward : inward, glint, below), 16));
+            EXPECT_GT(c.z, 2.0 * constantTotal);  // four highlights, not none (one for the constant map)
+            EXPECT_NEAR(c.x, 32.0f, 1.0f);
+            EXPECT_NEAR(c.y, 32.0f, 1.0f);
+        }
 }
 
 // Point, distant, area and environment light all light the glint (the seed's metal ignored point
 // lights), and a glint scene renders without NaN/Inf samples (render() checks).
 TEST(GlintRender, EveryLightReachesTheGlint) {
     auto lit = [](auto addLights) {
-        Scene s = plateScene({0.05f, 0.02f}, true);
+        Scene s = plateScene(constantNormalMap({0.05f, 0.02f}), true);
         s.lights.clear();
         addLights(s);
         Image img = render(s, 4);

@@ -143,6 +143,7 @@ TEST(Glint, LinearMapMatchesTheExactAnswer) {
         float theta = 0.7f * trial;
         glm::mat2 R(std::cos(theta), std::sin(theta), -std::sin(theta), std::cos(theta));
         glm::mat2 Sp = R * glm::mat2(9.0f, 0.0f, 0.0f, 1.5f) * glm::transpose(R);
+        if (trial == 5) Sp = glm::mat2(0.0f, 0.0f, 0.0f, 9.0f);  // rank 1 along V: Cholesky's a = 0
         for (float sigmaR : {1e-2f, 1e-3f, 1e-4f}) {
             NdfQuery q;
             q.base = {120 + trial, 131 - trial};
@@ -605,6 +606,40 @@ TEST(Glint, KernelMatchesDoubleReference) {
                 }
     std::printf("[ glint ] kernel vs double reference: %d comparisons, worst relative error %.3g\n", compared, worst);
     EXPECT_GT(compared, 150);
+}
+
+// The renderer's query of a hit (glint_query_for_hit): uv scaled by the map's own width and
+// height into texels, split into integer texel and fraction, differentials scaled likewise into
+// the footprint; a NaN or out-of-range uv makes the query invalid (D = 0), not undefined.
+TEST(Glint, QueryForHitScalesUvAndDifferentialsToTexels) {
+    Glints g({mapFromField(64, 32, [](int, int) { return glm::vec2(0.0f); })});
+    ocl::Context& ctx = test::deviceContext();
+    const float scale = 1.0f / 12.0f;
+    std::vector<dev::float4> in = {{0.3f, 0.6f, 0.01f, 0.0f}, {0.0f, 0.02f, 0.005f, 0.0f},
+                                   {-1.25f, 2.5f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.005f, 0.0f},
+                                   {NAN, 0.5f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.005f, 0.0f},
+                                   {1e9f, 0.5f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.005f, 0.0f}};
+    const uint32_t n = 4;
+    ocl::Buffer ib = ocl::Buffer::fromVector(ctx, in), out(ctx, 2 * n * sizeof(dev::float4));
+    ctx.kernel("kernels/test_glints.cl", "test_glint_query_for_hit").arg(0, g.device->maps).arg(1, ib).arg(2, scale)
+        .arg(3, out).arg(4, n).run(n);
+    std::vector<dev::float4> r = out.readVector<dev::float4>(2 * n);
+    // uv (0.3, 0.6) on 64 x 32: (19.2, 19.2) texels.
+    EXPECT_EQ(r[0].x, 19.0f);
+    EXPECT_EQ(r[0].y, 19.0f);
+    EXPECT_NEAR(r[0].z, 0.2f, 1e-5f);
+    EXPECT_NEAR(r[0].w, 0.2f, 1e-5f);
+    // duv/dx = (0.01, 0) -> (0.64, 0) texels; duv/dy = (0, 0.02) -> (0, 0.64).
+    EXPECT_NEAR(r[n].x, scale * 0.64f * 0.64f + 0.25f, 1e-6f);
+    EXPECT_NEAR(r[n].y, 0.0f, 1e-7f);
+    EXPECT_NEAR(r[n].z, scale * 0.64f * 0.64f + 0.25f, 1e-6f);
+    // Negative uv: floor, not truncation.
+    EXPECT_EQ(r[1].x, -80.0f);
+    EXPECT_EQ(r[1].y, 80.0f);
+    EXPECT_NEAR(r[1].z, 0.0f, 1e-6f);
+    // NaN and beyond 2^30 texels: invalid.
+    EXPECT_TRUE(std::isnan(r[n + 2].x));
+    EXPECT_TRUE(std::isnan(r[n + 3].x));
 }
 
 }  // namespace kettle

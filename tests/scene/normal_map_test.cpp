@@ -129,8 +129,8 @@ TEST(NormalMap, Errors) {
     EXPECT_TRUE(failsAt(d, W + G + "\"ga.png\"" + Quad, "n.pbrt:2:37", "has 2 channels"));
     EXPECT_TRUE(failsAt(d, W + "Material \"glint\" \"float sigma_r\" 0.01" + Quad, "n.pbrt:2:10",
                         "material \"glint\" needs a \"string normalmap\" parameter"));
-    for (const char* bad : {"0", "-0.01", "1.5"})
-        EXPECT_TRUE(failsAt(d, W + G + "\"n.png\" \"float sigma_r\" " + bad + Quad, "n.pbrt:2:45", "must be in (0, 1]"))
+    for (const char* bad : {"0", "-0.01", "1.5", "1e-7"})
+        EXPECT_TRUE(failsAt(d, W + G + "\"n.png\" \"float sigma_r\" " + bad + Quad, "n.pbrt:2:45", "must be in [1e-6, 1]"))
             << bad;
     EXPECT_TRUE(failsAt(d, W + G + "\"n.png\" \"string sigma_r\" \"small\"" + Quad, "n.pbrt:2:45", "must be float"));
     EXPECT_TRUE(failsAt(d, W + "Material \"glint\" \"float normalmap\" 1" + Quad, "n.pbrt:2:18", "must be string"));

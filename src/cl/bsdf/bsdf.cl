@@ -100,7 +100,7 @@ static inline float3 bsdf_eval(const BsdfContext* ctx, const Material* m, float3
             *pdf = wi.z * INV_PI_F;
             return m->reflectance.xyz * INV_PI_F;
         case MATERIAL_CONDUCTOR: return conductor_eval(m, wo, wi, pdf);
-        case MATERIAL_GLINT: return glint_bsdf_eval(m, &ctx->glints, &ctx->glint, wo, wi, pdf);
+        case MATERIAL_GLINT: return glint_bsdf_eval(m, &ctx->glints, &ctx->glint, wo, wi, entering, pdf);
         default: return (float3)(NAN);
     }
 }
@@ -167,7 +167,8 @@ static inline bool bsdf_sample(const BsdfContext* ctx, const Material* m, float3
             return true;
         case MATERIAL_DIELECTRIC: return dielectric_sample(m, wo, entering, uc, u, s);
         case MATERIAL_CONDUCTOR: return conductor_sample(m, wo, u, s);
-        case MATERIAL_GLINT: return glint_bsdf_sample(m, &ctx->glints, &ctx->glint, wo, uc, u, &s->wi, &s->pdf, &s->weight);
+        case MATERIAL_GLINT:
+            return glint_bsdf_sample(m, &ctx->glints, &ctx->glint, wo, entering, uc, u, &s->wi, &s->pdf, &s->weight);
         default: return false;
     }
 }

@@ -23,20 +23,24 @@
 // (the nearest left out is 3.5 texels = 5 sigma_h away).
 #define GLINT_PICK_WIDTH 9
 
+// The map's half-vector coordinates of a local s. Seen from the back (entering false) the frame
+// is (t, -b, -n) and the facing micro-normal of map normal (mx, my, mz) is (-mx, my, mz) there.
+static inline float2 glint_map_s(float2 s, bool entering) { return entering ? s : (float2)(-s.x, s.y); }
+
 static inline float glint_pdf_from_ndf(float d, float mass, float3 wo, float3 wm) {
     float cos_om = dot(wo, wm);
     return cos_om > 0.0f ? d / mass * wm.z / (4.0f * cos_om) : 0.0f;
 }
 
 static inline float3 glint_bsdf_eval(const Material* m, const GlintBuffers* g, const GlintQuery* q, float3 wo,
-                                     float3 wi, float* pdf) {
+                                     float3 wi, bool entering, float* pdf) {
     *pdf = 0.0f;
     if (!(wo.z > 0.0f) || !(wi.z > 0.0f)) return (float3)(0.0f);
     float3 wm = wo + wi;
     float len2 = dot(wm, wm);
     if (!(len2 > 0.0f)) return (float3)(0.0f);
     wm *= rsqrt(len2);
-    float d = glint_ndf_eval(g, q, wm.xy);
+    float d = glint_ndf_eval(g, q, glint_map_s(wm.xy, entering));
     if (!(d > 0.0f)) return (float3)(0.0f);
     *pdf = glint_pdf_from_ndf(d, q->mass, wo, wm);
     float3 f = fresnel_conductor(dot(wo, wm), m->eta.xyz, m->k.xyz);
@@ -84,12 +88,12 @@ static inline float glint_lattice_max(void) {
 // wi from wo: returns false when the draw leaves the disk or the hemisphere. `u` and `uc` seed a
 // private stream (the rejection loop needs a varying count of numbers).
 static inline bool glint_bsdf_sample(const Material* m, const GlintBuffers* g, const GlintQuery* q, float3 wo,
-                                     float uc, float2 u, float3* wi, float* pdf, float3* weight) {
+                                     bool entering, float uc, float2 u, float3* wi, float* pdf, float3* weight) {
     if (!q->valid || !(wo.z > 0.0f)) return false;
     Rng rng = rng_make(as_uint(u.x), as_uint(u.y), as_uint(uc) ^ 0x9e3779b9u);
     // Footprint's Cholesky factor (Sigma_p is SPD after the footprint's floor; PSD works too).
     float det_p = fmax(q->sigma_p.x * q->sigma_p.z - q->sigma_p.y * q->sigma_p.y, 0.0f);
-    float4 lp = glint_cholesky(q->sigma_p.x, q->sigma_p.y, det_p);
+    float4 lp = glint_cholesky(q->sigma_p.x, q->sigma_p.y, q->sigma_p.z, det_p);
     float2 s = (float2)(2.0f);
     const float lattice_max = glint_lattice_max();
     for (int t = 0; t < GLINT_SAMPLE_TRIES; ++t) {
@@ -116,6 +120,8 @@ static inline bool glint_bsdf_sample(const Material* m, const GlintBuffers* g, c
         s = n + (float2)(j.x * du.x + j.y * du.y, j.z * du.x + j.w * du.y) + q->sigma_r * zs;
         break;
     }
+    float2 s_map = s;  // the map's coordinates; s from here on the local frame's
+    s = glint_map_s(s, entering);
     float s2 = dot(s, s);
     if (!(s2 < 1.0f)) return false;
     float3 wm = (float3)(s, sqrt(1.0f - s2));
@@ -123,7 +129,7 @@ static inline bool glint_bsdf_sample(const Material* m, const GlintBuffers* g, c
     if (!(cos_om > 0.0f)) return false;
     float3 w = 2.0f * cos_om * wm - wo;
     if (!(w.z > 0.0f)) return false;
-    float d = glint_ndf_eval(g, q, s);
+    float d = glint_ndf_eval(g, q, s_map);
     float p = glint_pdf_from_ndf(d, q->mass, wo, wm);
     if (!(p > 0.0f)) return false;
     *wi = w;

@@ -39,11 +39,11 @@ typedef struct {
 } GlintQuery;
 
 // Lower Cholesky factor of a symmetric PSD (a, b; b, c) with determinant `det` (given, so it is
-// not recomputed with cancellation): (L00, L10, L11, det L).
-static inline float4 glint_cholesky(float a, float b, float det) {
+// not recomputed with cancellation): (L00, L10, L11, det L). a = 0 (then b = 0): (0, 0, sqrt c).
+static inline float4 glint_cholesky(float a, float b, float c, float det) {
     float l00 = sqrt(fmax(a, 0.0f));
     float dl = sqrt(fmax(det, 0.0f));
-    if (!(l00 > 0.0f)) return (float4)(0.0f, 0.0f, 0.0f, 0.0f);
+    if (!(l00 > 0.0f)) return (float4)(0.0f, 0.0f, sqrt(fmax(c, 0.0f)), 0.0f);
     return (float4)(l00, b / l00, dl / l00, dl);
 }
 
@@ -86,7 +86,8 @@ static inline GlintQuery glint_query_make(uint map, int2 base, float2 frac, floa
     q.k = q.s_inv * h2;
     // Sigma_u = h^2 S^-1 Sigma_p = h^2 (h^2 Sigma_p + det_p I) / det S, det Sigma_u = h^4 det_p / det S.
     float u00 = h2 * (h2 * p00 + det_p) * inv_det_s, u01 = h2 * h2 * p01 * inv_det_s;
-    q.l = glint_cholesky(u00, u01, h2 * h2 * det_p * inv_det_s);
+    float u11 = h2 * (h2 * p11 + det_p) * inv_det_s;
+    q.l = glint_cholesky(u00, u01, u11, h2 * h2 * det_p * inv_det_s);
     // Window: the ellipse of N(.; 0, S) at GLINT_WINDOW_SIGMAS projects to that many sqrt(S_aa).
     // Clamped so the conversions below stay in int range for any footprint (the renderer's are
     // capped at GLINT_FOOTPRINT_MAX_SIGMA anyway; tests query raw ones).

@@ -150,14 +150,15 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         float3 wo_world = -ray.d;
         // The outside is where the (winding or shading-normal aligned) geometric normal points.
         bool entering = dot(wo_world, sh.ng) > 0.0f;
-        // Face the frame toward wo: every BSDF responds from both sides.
-        if (!entering) { sh.ng = -sh.ng; sh.ns = -sh.ns; }
         if (mat.normal_map >= 0) {
-            // pbrt-v4's normal map: the tangent-space normal in the frame of dp/du and ns.
+            // pbrt-v4's normal map: the tangent-space normal in the frame of dp/du and the front
+            // side's ns (before the flip below, or a back face would see the map mirrored in x).
             float3 nt = texture_lookup(sc->texels, &sc->textures[mat.normal_map], sh.uv);
             float len2 = dot(nt, nt);
             if (len2 > 0.0f) sh.ns = frame_to_world(frame_from_normal_tangent(sh.ns, sh.dpdu), nt * rsqrt(len2));
         }
+        // Face the frame toward wo: every BSDF responds from both sides.
+        if (!entering) { sh.ng = -sh.ng; sh.ns = -sh.ns; }
         if (dot(wo_world, sh.ns) <= 0.0f) sh.ns = sh.ng;  // shading normal turned away: use ng
         Frame frame = frame_from_normal_tangent(sh.ns, sh.dpdu);
         float3 wo = frame_to_local(frame, wo_world);

@@ -248,11 +248,8 @@ int main(int argc, char** argv) {
     CLI::App* glintNdf = app.add_subcommand(
         "glint-ndf", "Draw a normal map's P-NDF over one footprint on the disk of half vectors: kernel | double reference | difference");
     glintNdf->add_option("map", gn.map, "Normal map (RGB, linear, n = 2 rgb - 1)")->required();
-    glintNdf->add_option("--center", [&gn](const CLI::results_t& v) {
-        gn.u = std::stof(v[0]);
-        gn.v = std::stof(v[1]);
-        return true;
-    }, "Footprint centre U V in texture coordinates (default 0.5 0.5)")->expected(2);
+    std::vector<float> center;
+    glintNdf->add_option("--center", center, "Footprint centre U V in texture coordinates (default 0.5 0.5)")->expected(2);
     glintNdf->add_option("--footprint", gn.footprint, "Footprint standard deviation in texels (default 4)");
     glintNdf->add_option("--sigma-r", gn.sigmaR, "Intrinsic roughness sigma_r (default 0.005)");
     glintNdf->add_option("--resolution", gn.resolution, "Pixels per panel side (default 128)")->check(CLI::Range(8, 2048));
@@ -281,7 +278,10 @@ int main(int argc, char** argv) {
         if (devices->parsed()) return runDevices();
         if (compare->parsed()) return runCompare(c);
         if (bench->parsed()) return kettle::runBenchBvh(b);
-        if (glintNdf->parsed()) return kettle::glints::runGlintNdf(gn);
+        if (glintNdf->parsed()) {
+            if (center.size() == 2) gn.u = center[0], gn.v = center[1];
+            return kettle::glints::runGlintNdf(gn);
+        }
         if (makeNormalmap->parsed()) return kettle::glints::runMakeNormalmap(nmKind, nmSize, nmSeed, nmOut);
     } catch (const kettle::SceneError& e) {
         std::cerr << e.what() << "\n";

@@ -45,6 +45,12 @@ glm::vec2 smithAlphaFromSlopes(const SceneNormalMap& map) {
 
 int appendGlintMap(GlintArrays& arrays, const SceneNormalMap& map) {
     const int w = map.width, h = map.height;
+    // The query packs level-0 block indices in 14 bits (glints/glint_ndf.cl).
+    const int maxSide = GLINT_LEAF_SIZE << 14;
+    if (w > maxSide || h > maxSide)
+        throw SceneError(map.loc, "normal map \"" + map.filename + "\" is " + std::to_string(w) + "x" +
+                                      std::to_string(h) + ": glint maps can be at most " + std::to_string(maxSide) +
+                                      " texels on a side");
     dev::GlintMap gm{};
     gm.element_offset = uint32_t(arrays.normals.size());
     gm.width = uint32_t(w);
@@ -81,9 +87,9 @@ int appendGlintMap(GlintArrays& arrays, const SceneNormalMap& map) {
                   boxes[size_t(y) * size_t(w) + size_t(x)]);
     uint32_t l = 0;
     for (;; ++l) {
-        if (l >= GLINT_MAX_LEVELS)
-            throw std::runtime_error("normal map \"" + map.filename + "\" (" + std::to_string(w) + "x" +
-                                     std::to_string(h) + ") needs more than GLINT_MAX_LEVELS pyramid levels");
+        if (l >= GLINT_MAX_LEVELS)  // unreachable within maxSide; kept as the stack bound's guard
+            throw SceneError(map.loc, "normal map \"" + map.filename + "\" needs more than " +
+                                          std::to_string(GLINT_MAX_LEVELS) + " pyramid levels");
         gm.level_offset[l] = uint32_t(arrays.bounds.size());
         gm.level_width[l] = uint32_t(lw);
         gm.level_height[l] = uint32_t(lh);

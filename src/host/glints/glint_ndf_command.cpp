@@ -36,6 +36,7 @@ float logScale(double x, double peak) {
 int runGlintNdf(const GlintNdfArgs& args) {
     if (!(args.sigmaR > 0.0f) || !std::isfinite(args.sigmaR)) throw std::runtime_error("--sigma-r must be > 0");
     if (!(args.footprint >= 0.0f) || !std::isfinite(args.footprint)) throw std::runtime_error("--footprint must be >= 0");
+
     checkOutputPath(args.outfile);
     SceneNormalMap map = readNormalMap(args.map, SourceLoc{args.map});
     if (map.repaired) std::fprintf(stderr, "kettle: warning: %zu texels repaired to (0, 0, 1)\n", map.repaired);
@@ -45,6 +46,8 @@ int runGlintNdf(const GlintNdfArgs& args) {
 
     NdfQuery q;
     double U = double(args.u) * map.width, V = double(args.v) * map.height;
+    if (!(std::fabs(U) < 1e9) || !(std::fabs(V) < 1e9))
+        throw std::runtime_error("--center must be finite and within 1e9 texels of the origin");
     q.base = {int(std::floor(U)), int(std::floor(V))};
     q.frac = {float(U - std::floor(U)), float(V - std::floor(V))};
     q.s00 = q.s11 = args.footprint * args.footprint;

@@ -186,7 +186,11 @@ dev::Material deviceMaterial(SceneArrays& out, const Scene& scene, const SceneMa
         case SceneMaterial::Type::Interface: d.type = MATERIAL_INTERFACE; break;
         case SceneMaterial::Type::Glint: d.type = MATERIAL_GLINT; break;
     }
-    if (m.normalMap < 0) return d;
+    if (m.normalMap < 0) {
+        if (m.type == SceneMaterial::Type::Glint)  // the parser requires one; scenes built in code too
+            throw SceneError(m.loc, "material \"glint\" needs a normal map");
+        return d;
+    }
     const SceneNormalMap& map = scene.normalMaps[size_t(m.normalMap)];
     if (m.type == SceneMaterial::Type::Glint) {
         // The glint's normal map is its NDF, not a shading normal.

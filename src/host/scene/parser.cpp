@@ -610,8 +610,9 @@ private:
             readConductorFresnel(ps, m);
             if (!ps.has("normalmap")) failAt(typeLoc, "material \"glint\" needs a \"string normalmap\" parameter");
             m.sigmaR = ps.getFloat("sigma_r", 0.005f);
-            if (!(m.sigmaR > 0.0f) || !std::isfinite(m.sigmaR) || m.sigmaR > 1.0f)
-                ps.fail("sigma_r", describeOf(ps, "sigma_r") + " must be in (0, 1] (typical 0.001-0.01)");
+            // Below 1e-6, sigma_r^4 (a term of every element's det C) leaves float's normal range.
+            if (!(m.sigmaR >= 1e-6f) || !std::isfinite(m.sigmaR) || m.sigmaR > 1.0f)
+                ps.fail("sigma_r", describeOf(ps, "sigma_r") + " must be in [1e-6, 1] (typical 0.001-0.01)");
             m.smithFromMap = !ps.has("roughness") && !ps.has("uroughness") && !ps.has("vroughness");
             readRoughness(ps, m);
         } else if (type == "dielectric") {
