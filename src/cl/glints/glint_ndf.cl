@@ -21,6 +21,20 @@ typedef struct {
     __global const float4* bounds;
 } GlintBuffers;
 
+// The four buffers as kernel parameters (tools and tests; the renderer's come from
+// shared/scene_buffers.h), and the GlintBuffers made of them.
+#define GLINT_BUFFER_PARAMS                                                                                    \
+    __global const GlintMap *maps, __global const float2 *normals, __global const float4 *jacobians,          \
+        __global const float4 *bounds
+static inline GlintBuffers glint_buffers_make(GLINT_BUFFER_PARAMS) {
+    GlintBuffers g;
+    g.maps = maps;
+    g.normals = normals;
+    g.jacobians = jacobians;
+    g.bounds = bounds;
+    return g;
+}
+
 // Everything a query shares between its elements (glint_query_make).
 typedef struct {
     uint map;             // index into GlintBuffers.maps
@@ -96,6 +110,14 @@ static inline GlintQuery glint_query_make(uint map, int2 base, float2 frac, floa
     q.lo = base + (int2)((int)ceil(frac.x - 0.5f - rx), (int)ceil(frac.y - 0.5f - ry));
     q.hi = base + (int2)((int)floor(frac.x - 0.5f + rx), (int)floor(frac.y - 0.5f + ry));
     q.mass = glint_lattice_mass((float4)(h2 + p00, p01, h2 + p11, 0.0f), frac);
+    return q;
+}
+
+// A query from the records host tools pass (src/host/glints/glint_device.h, NdfQuery):
+// base = (base.x, base.y, map, prune), r0 = (frac.x, frac.y, sigma_r, 0), r1 = (s00, s01, s11, 0).
+static inline GlintQuery glint_query_from_record(int4 base, float4 r0, float4 r1) {
+    GlintQuery q = glint_query_make((uint)base.z, base.xy, r0.xy, r1, r0.z);
+    q.prune = (uint)base.w;
     return q;
 }
 

@@ -12,32 +12,13 @@
 #include "common/kernel.h"
 #include "glints/glint_ndf.cl"
 
-#define BENCH_GLINT_BUFFERS                                                                                    \
-    __global const GlintMap *maps, __global const float2 *normals, __global const float4 *jacobians,          \
-        __global const float4 *bounds
-
-static inline GlintBuffers bench_glint_buffers(BENCH_GLINT_BUFFERS) {
-    GlintBuffers g;
-    g.maps = maps;
-    g.normals = normals;
-    g.jacobians = jacobians;
-    g.bounds = bounds;
-    return g;
-}
-
-static inline GlintQuery bench_glint_query(int4 base, float4 r0, float4 r1) {
-    GlintQuery q = glint_query_make((uint)base.z, base.xy, r0.xy, r1, r0.z);
-    q.prune = (uint)base.w;
-    return q;
-}
-
 // The renderer's query, one per work item: out[i] = D(s[i]).
-KETTLE_KERNEL void bench_glint_ndf(BENCH_GLINT_BUFFERS, __global const int4* bases, __global const float4* recs,
+KETTLE_KERNEL void bench_glint_ndf(GLINT_BUFFER_PARAMS, __global const int4* bases, __global const float4* recs,
                                    __global const float2* s, __global float* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    GlintBuffers g = bench_glint_buffers(maps, normals, jacobians, bounds);
-    GlintQuery q = bench_glint_query(bases[i], recs[2 * i], recs[2 * i + 1]);
+    GlintBuffers g = glint_buffers_make(maps, normals, jacobians, bounds);
+    GlintQuery q = glint_query_from_record(bases[i], recs[2 * i], recs[2 * i + 1]);
     out[i] = glint_ndf_eval(&g, &q, s[i]);
 }
 
@@ -102,12 +83,12 @@ static inline float bench_naive_sum(const GlintBuffers* g, const GlintQuery* q, 
 }
 
 // The naive form over the whole window: out[i] = D(s[i]). absolute != 0: float absolute positions.
-KETTLE_KERNEL void bench_glint_naive(BENCH_GLINT_BUFFERS, __global const int4* bases, __global const float4* recs,
+KETTLE_KERNEL void bench_glint_naive(GLINT_BUFFER_PARAMS, __global const int4* bases, __global const float4* recs,
                                      __global const float2* s, uint absolute, __global float* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    GlintBuffers g = bench_glint_buffers(maps, normals, jacobians, bounds);
-    GlintQuery q = bench_glint_query(bases[i], recs[2 * i], recs[2 * i + 1]);
+    GlintBuffers g = glint_buffers_make(maps, normals, jacobians, bounds);
+    GlintQuery q = glint_query_from_record(bases[i], recs[2 * i], recs[2 * i + 1]);
     out[i] = bench_naive_sum(&g, &q, s[i], absolute != 0u) * q.norm;
 }
 
@@ -123,12 +104,12 @@ static inline bool bench_reaches(float2 n, float4 j, float2 s, float tol) {
 // the box test, so these are the counts of glint_ndf_eval): out[i] = (window elements, elements
 // passing the box test, lanes computed = 4 x leaf rows with at least one passing element,
 // elements whose term is >= `fraction` of D). Saturates at 2^32 - 1.
-KETTLE_KERNEL void bench_glint_count(BENCH_GLINT_BUFFERS, __global const int4* bases, __global const float4* recs,
+KETTLE_KERNEL void bench_glint_count(GLINT_BUFFER_PARAMS, __global const int4* bases, __global const float4* recs,
                                      __global const float2* s, float fraction, __global uint4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    GlintBuffers g = bench_glint_buffers(maps, normals, jacobians, bounds);
-    GlintQuery q = bench_glint_query(bases[i], recs[2 * i], recs[2 * i + 1]);
+    GlintBuffers g = glint_buffers_make(maps, normals, jacobians, bounds);
+    GlintQuery q = glint_query_from_record(bases[i], recs[2 * i], recs[2 * i + 1]);
     const float2 sv = s[i];
     float window = (float)(q.hi.x - q.lo.x + 1) * (float)(q.hi.y - q.lo.y + 1);
     uint reaching = 0u, lanes = 0u, above = 0u;

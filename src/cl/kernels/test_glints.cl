@@ -10,54 +10,34 @@
 #include "bsdf/bsdf.cl"
 #include "glints/footprint.cl"
 
-// A query record: base = (base.x, base.y, map, prune), rec = (frac.x, frac.y, sigma_r, 0),
-// (s00, s01, s11, 0).
-static inline GlintQuery test_glint_query(int4 base, float4 r0, float4 r1) {
-    GlintQuery q = glint_query_make((uint)base.z, base.xy, r0.xy, r1, r0.z);
-    q.prune = (uint)base.w;
-    return q;
-}
-
-#define TEST_GLINT_BUFFERS                                                                                     \
-    __global const GlintMap *maps, __global const float2 *normals, __global const float4 *jacobians,          \
-        __global const float4 *bounds
-static inline GlintBuffers test_glint_buffers(TEST_GLINT_BUFFERS) {
-    GlintBuffers g;
-    g.maps = maps;
-    g.normals = normals;
-    g.jacobians = jacobians;
-    g.bounds = bounds;
-    return g;
-}
-
 // One query per work item: bases[i], recs[2i], recs[2i+1]; s[i].xy. out[i] = (D, E, 0, 0).
-KETTLE_KERNEL void test_glint_ndf(TEST_GLINT_BUFFERS, __global const int4* bases, __global const float4* recs,
+KETTLE_KERNEL void test_glint_ndf(GLINT_BUFFER_PARAMS, __global const int4* bases, __global const float4* recs,
                                   __global const float2* s, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    GlintBuffers g = test_glint_buffers(maps, normals, jacobians, bounds);
-    GlintQuery q = test_glint_query(bases[i], recs[2 * i], recs[2 * i + 1]);
+    GlintBuffers g = glint_buffers_make(maps, normals, jacobians, bounds);
+    GlintQuery q = glint_query_from_record(bases[i], recs[2 * i], recs[2 * i + 1]);
     out[i] = (float4)(glint_ndf_eval(&g, &q, s[i]), q.mass, 0.0f, 0.0f);
 }
 
 // One query for all work items, many half vectors: out[i] = (D(s[i]), E, 0, 0).
-KETTLE_KERNEL void test_glint_ndf_grid(TEST_GLINT_BUFFERS, int4 base, float4 r0, float4 r1, __global const float2* s,
+KETTLE_KERNEL void test_glint_ndf_grid(GLINT_BUFFER_PARAMS, int4 base, float4 r0, float4 r1, __global const float2* s,
                                        __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    GlintBuffers g = test_glint_buffers(maps, normals, jacobians, bounds);
-    GlintQuery q = test_glint_query(base, r0, r1);
+    GlintBuffers g = glint_buffers_make(maps, normals, jacobians, bounds);
+    GlintQuery q = glint_query_from_record(base, r0, r1);
     out[i] = (float4)(glint_ndf_eval(&g, &q, s[i]), q.mass, 0.0f, 0.0f);
 }
 
 // BRDF samples of one query: out[2i] = (wi, pdf), out[2i+1] = (weight, ok).
-KETTLE_KERNEL void test_glint_sample(TEST_GLINT_BUFFERS, __global const Material* material, int4 base, float4 r0,
+KETTLE_KERNEL void test_glint_sample(GLINT_BUFFER_PARAMS, __global const Material* material, int4 base, float4 r0,
                                      float4 r1, float4 wo, uint seed, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
     BsdfContext ctx = bsdf_context_none();
-    ctx.glints = test_glint_buffers(maps, normals, jacobians, bounds);
-    ctx.glint = test_glint_query(base, r0, r1);
+    ctx.glints = glint_buffers_make(maps, normals, jacobians, bounds);
+    ctx.glint = glint_query_from_record(base, r0, r1);
     const Material m = *material;
     Rng rng = rng_make(i, 0u, seed);
     float uc = rng_next(&rng);
@@ -69,13 +49,13 @@ KETTLE_KERNEL void test_glint_sample(TEST_GLINT_BUFFERS, __global const Material
 }
 
 // BRDF of one query for pairs: dirs[2i] = wo, dirs[2i+1] = wi; out[i] = (f, pdf).
-KETTLE_KERNEL void test_glint_eval(TEST_GLINT_BUFFERS, __global const Material* material, int4 base, float4 r0,
+KETTLE_KERNEL void test_glint_eval(GLINT_BUFFER_PARAMS, __global const Material* material, int4 base, float4 r0,
                                    float4 r1, __global const float4* dirs, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
     BsdfContext ctx = bsdf_context_none();
-    ctx.glints = test_glint_buffers(maps, normals, jacobians, bounds);
-    ctx.glint = test_glint_query(base, r0, r1);
+    ctx.glints = glint_buffers_make(maps, normals, jacobians, bounds);
+    ctx.glint = glint_query_from_record(base, r0, r1);
     const Material m = *material;
     float pdf;
     float3 f = bsdf_eval(&ctx, &m, dirs[2 * i].xyz, dirs[2 * i + 1].xyz, true, &pdf);

@@ -1,6 +1,7 @@
 // kettle: command-line entry point. Subcommands: render, devices, compare, bench-bvh,
-// glint-ndf, make-normalmap.
+// bench-glints, glint-ndf, make-normalmap.
 #include "bench/bench_bvh.h"
+#include "bench/bench_glints.h"
 #include "cl/runtime.h"
 #include "glints/glint_ndf_command.h"
 #include "glints/normalmap_generator.h"
@@ -59,6 +60,7 @@ struct RenderArgs {
     std::string toneCurve = "clamp";
     float exposure = 0.0f;
     std::string glintFootprint = "full";
+    int glintFootprintSpp = 0;
 };
 
 int runRender(const RenderArgs& args) {
@@ -103,6 +105,7 @@ int runRender(const RenderArgs& args) {
     opt.stopRequested = &g_stop;
     opt.misMode = args.misMode == "light" ? MIS_LIGHT_ONLY : args.misMode == "bsdf" ? MIS_BSDF_ONLY : MIS_BOTH;
     opt.glintFootprintMode = args.glintFootprint == "axes" ? GLINT_FOOTPRINT_AXES : GLINT_FOOTPRINT_FULL;
+    opt.glintFootprintSpp = args.glintFootprintSpp;
     opt.checkpointSeconds = args.checkpointSeconds;
     opt.onCheckpoint = [&](const kettle::FilmState& film) {
         kettle::writeCheckpoint(checkpoint, film);
@@ -220,6 +223,10 @@ int main(int argc, char** argv) {
                        "Glint pixel footprints: full (covariance of both ray differentials, default) or axes (the seed's "
                        "two-axis rule)")
         ->check(CLI::IsMember({"full", "axes"}));
+    render->add_option("--glint-footprint-spp", r.glintFootprintSpp,
+                       "Each sample's glint footprint is 1/N of the pixel (default: the Sampler's pixelsamples; 1: the "
+                       "whole pixel per sample, least noise, a slightly wider pixel filter)")
+        ->check(CLI::Range(1, 1 << 20));
 
     CLI::App* devices = app.add_subcommand("devices", "List OpenCL platforms and devices");
     devices->footer("Each device: \"[INDEX] PLATFORM / DEVICE\", then \"    TYPE, VERSION, N compute units, X.X GiB, fp64 yes|no\".\n"
@@ -243,6 +250,15 @@ int main(int argc, char** argv) {
     bench->add_option("--threads", b.threads, "Embree threads (default: hardware threads)");
     bench->add_option("--repeat", b.repeat, "Timed repetitions (best is reported)")->check(CLI::Range(1, 100));
     bench->add_option("--device,-d", b.device, "OpenCL device")->envname("KETTLE_DEVICE");
+
+    kettle::BenchGlintsArgs bg;
+    CLI::App* benchGlints = app.add_subcommand(
+        "bench-glints", "Glint P-NDF query cost vs map resolution and footprint, memory, and float-vs-double stability maps");
+    benchGlints->add_option("--what", bg.what, "cost, stability or all (default)")->check(CLI::IsMember({"cost", "stability", "all"}));
+    benchGlints->add_option("--out-dir", bg.outDir, "CSV tables and PNG charts (default docs/glints)");
+    benchGlints->add_flag("--quick", bg.quick, "Smoke run (about a minute)");
+    benchGlints->add_option("--threads", bg.threads, "Host threads for the double reference (default: hardware)");
+    benchGlints->add_option("--device,-d", bg.device, "OpenCL device")->envname("KETTLE_DEVICE");
 
     kettle::glints::GlintNdfArgs gn;
     CLI::App* glintNdf = app.add_subcommand(
@@ -278,6 +294,7 @@ int main(int argc, char** argv) {
         if (devices->parsed()) return runDevices();
         if (compare->parsed()) return runCompare(c);
         if (bench->parsed()) return kettle::runBenchBvh(b);
+        if (benchGlints->parsed()) return kettle::runBenchGlints(bg);
         if (glintNdf->parsed()) {
             if (center.size() == 2) gn.u = center[0], gn.v = center[1];
             return kettle::glints::runGlintNdf(gn);

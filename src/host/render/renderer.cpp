@@ -209,6 +209,7 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
     params.seed = options.seed;
     params.mis_mode = options.misMode;
     params.glint_footprint_mode = options.glintFootprintMode;
+    if (options.glintFootprintSpp > 0) params.glint_footprint_scale = 1.0f / (12.0f * (float)options.glintFootprintSpp);
     const size_t pixels = (size_t)params.width * params.height;
 
     ocl::Buffer paramBuf(ctx_, sizeof(params), &params, CL_MEM_READ_ONLY);

@@ -50,6 +50,7 @@ struct RenderOptions {
     uint32_t seed = 0;
     uint32_t misMode = MIS_BOTH;  // MIS_LIGHT_ONLY / MIS_BSDF_ONLY: one technique only (tests, charts)
     uint32_t glintFootprintMode = GLINT_FOOTPRINT_FULL;
+    int glintFootprintSpp = 0;  // > 0: glint footprints are 1/N of a pixel; 0: the Sampler's pixelsamples
     // 0: enough samples per launch for about 2^18 camera samples (small images would otherwise
     // spend their time in launch overhead), at least 1.
     int samplesPerLaunch = 0;
