@@ -92,7 +92,8 @@ static inline bool glint_bsdf_sample(const Material* m, const GlintBuffers* g, c
     if (!q->valid || !(wo.z > 0.0f)) return false;
     Rng rng = rng_make(as_uint(u.x), as_uint(u.y), as_uint(uc) ^ 0x9e3779b9u);
     // Footprint's Cholesky factor (Sigma_p is SPD after the footprint's floor; PSD works too).
-    float det_p = fmax(q->sigma_p.x * q->sigma_p.z - q->sigma_p.y * q->sigma_p.y, 0.0f);
+    float w01 = q->sigma_p.y * q->sigma_p.y;
+    float det_p = fmax(fma(q->sigma_p.x, q->sigma_p.z, -w01) + fma(-q->sigma_p.y, q->sigma_p.y, w01), 0.0f);
     float4 lp = glint_cholesky(q->sigma_p.x, q->sigma_p.y, q->sigma_p.z, det_p);
     float2 s = (float2)(2.0f);
     const float lattice_max = glint_lattice_max();

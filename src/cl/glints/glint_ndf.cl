@@ -44,6 +44,7 @@ typedef struct {
     float2 frac;
     float sigma_r;
     float4 sigma_p;       // footprint covariance (s00, s01, s11), texel^2
+    float4 s_w;           // S^-1 = W^T W, W = (w00, w01; 0, w11): (w00, w01, w11)
     float4 s_inv;         // S^-1 = (sigma_h^2 I + Sigma_p)^-1: (00, 01, 11)
     float norm;           // 1 / ((2 pi)^2 sqrt(det S)): both Gaussians' constants
     float4 k;             // K = sigma_h^2 S^-1: (00, 01, 11)
@@ -90,13 +91,21 @@ static inline GlintQuery glint_query_make(uint map, int2 base, float2 frac, floa
     if (!q.valid) { frac = (float2)(0.5f); sigma_p = (float4)(0.0f); }
     const float h2 = GLINT_SIGMA_H * GLINT_SIGMA_H;
     float p00 = fmax(sigma_p.x, 0.0f), p01 = sigma_p.y, p11 = fmax(sigma_p.z, 0.0f);
-    float det_p = fmax(p00 * p11 - p01 * p01, 0.0f);
+    // p00 p11 - p01^2 to about an ulp (Kahan's difference of products: each fma keeps the other
+    // product's rounding error), not cancelled: for elongated footprints it is far smaller than
+    // p00 p11 (1e-5 at 89.9 degrees), and its error feeds S, K and L.
+    float w01 = p01 * p01;
+    float det_p = fmax(fma(p00, p11, -w01) + fma(-p01, p01, w01), 0.0f);
     q.sigma_p = (float4)(p00, p01, p11, 0.0f);
     // S = sigma_h^2 I + Sigma_p: det S = h^4 + h^2 tr + det_p, all terms >= 0.
     float det_s = h2 * h2 + h2 * (p00 + p11) + det_p;
     float inv_det_s = 1.0f / det_s;
     q.s_inv = (float4)((h2 + p11) * inv_det_s, -p01 * inv_det_s, (h2 + p00) * inv_det_s, 0.0f);
     q.norm = 1.0f / (4.0f * PI_F * PI_F * sqrt(det_s));
+    // d^T S^-1 d = |W d|^2, a sum of squares: the expanded a dx^2 + 2 b dx dy + c dy^2 cancels
+    // for elongated S. w11^2 = det(S^-1) / (S^-1)_00 = 1 / (det S (S^-1)_00): no cancellation.
+    float w00 = sqrt(q.s_inv.x);
+    q.s_w = (float4)(w00, q.s_inv.y / w00, sqrt(1.0f / (det_s * q.s_inv.x)), 0.0f);
     q.k = q.s_inv * h2;
     // Sigma_u = h^2 S^-1 Sigma_p = h^2 (h^2 Sigma_p + det_p I) / det S, det Sigma_u = h^4 det_p / det S.
     float u00 = h2 * (h2 * p00 + det_p) * inv_det_s, u01 = h2 * h2 * p01 * inv_det_s;
@@ -150,7 +159,8 @@ static inline float glint_row_terms(const GlintQuery* q, __global const float2* 
     // d = u_p - u_i, exact: integer texel offsets plus the fraction.
     float4 dx = convert_float4((int4)(shift.x) - xs) + (q->frac.x - 0.5f);
     float dy = (float)(shift.y - y) + (q->frac.y - 0.5f);
-    float4 qs = q->s_inv.x * dx * dx + 2.0f * q->s_inv.y * dx * dy + q->s_inv.z * dy * dy;
+    float4 wx = q->s_w.x * dx + q->s_w.y * dy, wy = q->s_w.z * dy;
+    float4 qs = wx * wx + wy * wy;
     float4 kdx = q->k.x * dx + q->k.y * dy, kdy = q->k.y * dx + q->k.z * dy;
     float4 vx = s.x - (nx + ja * kdx + jb * kdy), vy = s.y - (ny + jc * kdx + jd * kdy);  // s - m
     // P = J L (L lower triangular); C = sigma_r^2 I + P P^T.
@@ -185,7 +195,7 @@ static inline float glint_ndf_eval(const GlintBuffers* g, const GlintQuery* q, f
     const float tol = GLINT_PRUNE_SIGMAS * q->sigma_r;
     __global const float2* normals = g->normals + map->element_offset;
     __global const float4* jacobians = g->jacobians + map->element_offset;
-    float sum = 0.0f;
+    float sum = 0.0f, comp = 0.0f;  // compensated (Kahan) over leaves: a window holds up to ~1e6 similar terms
     int ty0 = glint_floor_div(q->lo.y, h), ty1 = glint_floor_div(q->hi.y, h);
     int tx0 = glint_floor_div(q->lo.x, w), tx1 = glint_floor_div(q->hi.x, w);
     for (int ty = ty0; ty <= ty1; ++ty)
@@ -226,8 +236,13 @@ static inline float glint_ndf_eval(const GlintBuffers* g, const GlintQuery* q, f
                 }
                 int ex0 = max(nx0, x0), ex1 = min(nx0 + size - 1, x1);
                 int ey0 = max(ny0, y0), ey1 = min(ny0 + size - 1, y1);
+                float leaf = 0.0f;  // at most GLINT_LEAF_SIZE rows: plain sum, then compensated into the total
                 for (int y = ey0; y <= ey1; ++y)
-                    sum += glint_row_terms(q, normals, jacobians, w, y, nx0, ex0, ex1, shift, s, tol);
+                    leaf += glint_row_terms(q, normals, jacobians, w, y, nx0, ex0, ex1, shift, s, tol);
+                float t = leaf - comp;
+                float next = sum + t;
+                comp = (next - sum) - t;
+                sum = next;
             }
         }
     return sum * q->norm;
