@@ -71,7 +71,7 @@ def _v(t):
     return " ".join(f"{x:g}" for x in t)
 
 
-def kettle_scene_text(case, method, width=320, height=180, root=None, mesh_dir=None):
+def kettle_scene_text(case, method, width=320, height=180, root=None, mesh_dir=None, pixelsamples=PIXELSAMPLES):
     """pbrt-v4 text of one case and kettle method. `root`/`mesh_dir`: how the data and mesh paths
     are written (relative to the scene file for the committed scenes, absolute for run copies)."""
     o, obj, light = split_case(case)
@@ -84,7 +84,7 @@ def kettle_scene_text(case, method, width=320, height=180, root=None, mesh_dir=N
         f"LookAt {_v(EYE)}   {_v(LOOK)}   {_v(UP)}",
         f'Camera "perspective" "float fov" [ {FOV:g} ]',
         f'Film "rgb" "integer xresolution" [ {width} ] "integer yresolution" [ {height} ]',
-        f'Sampler "independent" "integer pixelsamples" [ {PIXELSAMPLES} ]',
+        f'Sampler "independent" "integer pixelsamples" [ {pixelsamples} ]',
         f'Integrator "volpath" "integer maxdepth" [ {MAXDEPTH} ]',
         'PixelFilter "box"',
         "",
@@ -116,9 +116,10 @@ def kettle_scene_text(case, method, width=320, height=180, root=None, mesh_dir=N
     return "\n".join(lines)
 
 
-def write_kettle_scene(path, case, method, width, height):
+def write_kettle_scene(path, case, method, width, height, pixelsamples=PIXELSAMPLES):
     """A run copy with absolute paths (it may live anywhere)."""
-    text = kettle_scene_text(case, method, width, height, root=ROOT, mesh_dir=os.path.join(HERE, "meshes"))
+    text = kettle_scene_text(case, method, width, height, root=ROOT, mesh_dir=os.path.join(HERE, "meshes"),
+                             pixelsamples=pixelsamples)
     with open(path, "w") as f:
         f.write(text)
     return path

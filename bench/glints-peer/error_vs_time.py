@@ -66,6 +66,9 @@ def parse_args(argv=None):
     p.add_argument("--reuse-references", action="store_true",
                    help="keep references already in --work rendered with the same spp and resolution")
     p.add_argument("--nice", type=int, default=0, help="renice this process (and kettle) by N")
+    p.add_argument("--glint-pixelsamples", default=str(cases.PIXELSAMPLES),
+                   help="the glint scenes' Sampler pixelsamples, which sets kettle's glint footprint (1/N of the "
+                        "pixel): a number (default 16, as scenes/glints.pbrt) or 'spp' (each render's own spp)")
     p.add_argument("--keep-renders", action="store_true",
                    help="keep every ladder render's EXR (default: only the top level's first)")
     p.add_argument("--mitsuba-variant", help="default llvm_ad_rgb, falling back to scalar_rgb")
@@ -100,6 +103,8 @@ def parse_args(argv=None):
     for m, v in list(a.ref.items()) + list(a.top.items()):
         if v < 2:
             p.error("spp settings must be >= 2")
+    if a.glint_pixelsamples != "spp" and not a.glint_pixelsamples.isdigit():
+        p.error("--glint-pixelsamples: a number or 'spp'")
     a.work = a.work or os.path.join(cases.ROOT, "build", "glints-peer", a.name)
     return a
 
@@ -132,10 +137,18 @@ class Bench:
 
     # -- rendering one image of a method ----------------------------------------------------------
 
-    def scene(self, case, method):
-        p = os.path.join(self.scene_dir, f"{case}-{method}.pbrt")
+    def scene(self, case, method, spp=None):
+        """kettle's glint footprint is 1/pixelsamples of the pixel (the Sampler's, not --spp): with
+        --glint-pixelsamples spp each glint render gets its own scene with pixelsamples = its spp."""
+        ps = cases.PIXELSAMPLES
+        if method == "glint" and self.a.glint_pixelsamples == "spp" and spp is not None:
+            ps = spp
+        elif method == "glint" and self.a.glint_pixelsamples != "spp":
+            ps = int(self.a.glint_pixelsamples)
+        name = f"{case}-{method}.pbrt" if ps == cases.PIXELSAMPLES else f"{case}-{method}-ps{ps}.pbrt"
+        p = os.path.join(self.scene_dir, name)
         if p not in self.written:   # rewritten once per run: never a stale copy of an older run
-            cases.write_kettle_scene(p, case, method, self.a.width, self.a.height)
+            cases.write_kettle_scene(p, case, method, self.a.width, self.a.height, pixelsamples=ps)
             self.written.add(p)
         return p
 
@@ -145,7 +158,7 @@ class Bench:
         if method == "mitsuba":
             text = open(os.path.join(HERE, "cases.py")).read() + f"{case} {self.a.width}x{self.a.height}"
         else:
-            text = open(self.scene(case, method)).read()
+            text = open(self.scene(case, method, self.a.ref[method] // 2)).read()
         return hashlib.sha1(text.encode()).hexdigest()
 
     def mitsuba_case(self, case):
@@ -174,7 +187,7 @@ class Bench:
             if keep:
                 renderers.write_exr(out, img)
             return img, sec, wall, out if keep else ""
-        img, sec, wall = renderers.kettle_render(self.scene(case, method), spp, seed, out)
+        img, sec, wall = renderers.kettle_render(self.scene(case, method, spp), spp, seed, out)
         if not keep:
             os.remove(out)
         return img, sec, wall, out if keep else ""
@@ -350,7 +363,8 @@ class Bench:
     def machine(self):
         info = {"date": datetime.datetime.now().isoformat(timespec="seconds"), "host": platform.node(),
                 "cpus": os.cpu_count(), "loadavg_at_end": os.getloadavg(), "mitsuba_variant": self.mitsuba_variant,
-                "resolution": [self.a.width, self.a.height], "ref_spp": self.a.ref, "max_spp": self.a.top}
+                "resolution": [self.a.width, self.a.height], "ref_spp": self.a.ref, "max_spp": self.a.top,
+                "glint_pixelsamples": self.a.glint_pixelsamples, "repeats": self.a.repeats}
         try:
             import mitsuba
             info["mitsuba_version"] = mitsuba.__version__
@@ -387,7 +401,8 @@ class Bench:
              f"{info['date']}, {info['host']}, {info['cpus']} CPUs, load average at the end "
              f"{' '.join(f'{x:.2f}' for x in info['loadavg_at_end'])}; {self.a.width}x{self.a.height}; "
              f"Mitsuba {info.get('mitsuba_version', '?')} variant {info['mitsuba_variant']}; "
-             f"references {info['ref_spp']} spp; ladders to {info['max_spp']} spp.", "",
+             f"references {info['ref_spp']} spp; ladders to {info['max_spp']} spp; glint pixelsamples "
+             f"{info['glint_pixelsamples']}; repeats {info['repeats']} (up to 8 at cheap levels).", "",
              "Each method's relMSE (`kettle compare`'s) is against its own reference. Target: kettle brute "
              "force's final error (its top spp). Time: kettle's own `render X s`; Mitsuba's mi.render "
              "without JIT compilation. Curves: the mean relMSE of the repeats at each spp. Time to the target: "

@@ -186,7 +186,8 @@ class Sanity:
         scene = os.path.join(self.a.work, f"{case}-{tag}.pbrt")
         text = scene_text if scene_text is not None else cases.kettle_scene_text(
             case, method, self.a.width, self.a.height, root=cases.ROOT, mesh_dir=os.path.join(HERE, "meshes"))
-        digest = hashlib.sha1(text.encode()).hexdigest()
+        st = os.stat(renderers.KETTLE)   # a rebuilt kettle re-renders too
+        digest = hashlib.sha1(f"{text}\n{st.st_size} {st.st_mtime_ns}".encode()).hexdigest()
         if not (os.path.exists(scene) and open(scene).read() == text):
             with open(scene, "w") as f:
                 f.write(text)
