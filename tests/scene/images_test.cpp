@@ -6,6 +6,7 @@
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include "image_files.h"
 #include "scene_error_matchers.h"
 
 #include <cmath>
@@ -19,28 +20,11 @@ namespace kettle {
 namespace {
 
 namespace fs = std::filesystem;
+using test::writeTestImage;
+fs::path tempDir(const std::string& name) { return test::freshTempDir(name); }
 constexpr float kPi = 3.14159265358979f;
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
 const float kInf = std::numeric_limits<float>::infinity();
-
-fs::path tempDir(const std::string& name) {
-    fs::path d = fs::path(::testing::TempDir()) / ("kettle_images_" + name);
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
-
-// Writes `pixels` (w * h * channels floats, top row first) in `format` (uint8 for PNG).
-void writeImage(const fs::path& path, int w, int h, int channels, const std::vector<float>& pixels,
-                OIIO::TypeDesc format = OIIO::TypeDesc::FLOAT) {
-    ASSERT_EQ(pixels.size(), size_t(w) * size_t(h) * size_t(channels));
-    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path.string());
-    ASSERT_TRUE(out) << OIIO::geterror();
-    OIIO::ImageSpec spec(w, h, channels, format);
-    ASSERT_TRUE(out->open(path.string(), spec)) << out->geterror();
-    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data())) << out->geterror();
-    out->close();
-}
 
 // A w x h image of one colour (3 channels).
 std::vector<float> constant(int w, int h, glm::vec3 c) {
@@ -75,9 +59,9 @@ TEST(Image, SrgbToLinear) {
 }
 
 TEST(Image, EightBitIsDecodedAsAskedAndRowsStayTopFirst) {
-    fs::path d = tempDir("png");
+    fs::path d = tempDir("images_png");
     // Top row: 128 grey and white; bottom row: black and red.
-    writeImage(d / "a.png", 2, 2, 3, {128 / 255.0f, 128 / 255.0f, 128 / 255.0f, 1, 1, 1, 0, 0, 0, 1, 0, 0},
+    writeTestImage(d / "a.png", 2, 2, 3, {128 / 255.0f, 128 / 255.0f, 128 / 255.0f, 1, 1, 1, 0, 0, 0, 1, 0, 0},
                OIIO::TypeDesc::UINT8);
     RgbImage s = readRgbImage((d / "a.png").string(), ImageEncoding::SRGB, {});
     EXPECT_EQ(s.width, 2);
@@ -93,32 +77,32 @@ TEST(Image, EightBitIsDecodedAsAskedAndRowsStayTopFirst) {
 }
 
 TEST(Image, SixteenBitIsDecodedToo) {
-    fs::path d = tempDir("png16");
-    writeImage(d / "a.png", 1, 1, 3, {0.5f, 0.5f, 0.5f}, OIIO::TypeDesc::UINT16);
+    fs::path d = tempDir("images_png16");
+    writeTestImage(d / "a.png", 1, 1, 3, {0.5f, 0.5f, 0.5f}, OIIO::TypeDesc::UINT16);
     RgbImage s = readRgbImage((d / "a.png").string(), ImageEncoding::SRGB, {});
     EXPECT_NEAR(s.rgb[0], srgbToLinear(32768.0f / 65535.0f), 1e-5f);
 }
 
 TEST(Image, FloatImagesAreLinearWhateverTheEncoding) {
-    fs::path d = tempDir("exr");
-    writeImage(d / "a.exr", 1, 1, 3, {0.5f, 2.0f, -1.0f});
+    fs::path d = tempDir("images_exr");
+    writeTestImage(d / "a.exr", 1, 1, 3, {0.5f, 2.0f, -1.0f});
     RgbImage s = readRgbImage((d / "a.exr").string(), ImageEncoding::SRGB, {});
     EXPECT_TRUE(s.isFloat);
     EXPECT_EQ(s.rgb, (std::vector<float>{0.5f, 2.0f, -1.0f}));
-    writeImage(d / "h.exr", 1, 1, 3, {0.25f, 0.5f, 4.0f}, OIIO::TypeDesc::HALF);
+    writeTestImage(d / "h.exr", 1, 1, 3, {0.25f, 0.5f, 4.0f}, OIIO::TypeDesc::HALF);
     EXPECT_EQ(readRgbImage((d / "h.exr").string(), ImageEncoding::SRGB, {}).rgb,
               (std::vector<float>{0.25f, 0.5f, 4.0f}));
 }
 
 TEST(Image, GreyIsReplicatedAndAlphaDropped) {
-    fs::path d = tempDir("channels");
-    writeImage(d / "g.exr", 2, 1, 1, {0.25f, 0.75f});
+    fs::path d = tempDir("images_channels");
+    writeTestImage(d / "g.exr", 2, 1, 1, {0.25f, 0.75f});
     EXPECT_EQ(readRgbImage((d / "g.exr").string(), ImageEncoding::SRGB, {}).rgb,
               (std::vector<float>{0.25f, 0.25f, 0.25f, 0.75f, 0.75f, 0.75f}));
-    writeImage(d / "ga.exr", 1, 1, 2, {0.5f, 0.1f});
+    writeTestImage(d / "ga.exr", 1, 1, 2, {0.5f, 0.1f});
     EXPECT_EQ(readRgbImage((d / "ga.exr").string(), ImageEncoding::SRGB, {}).rgb,
               (std::vector<float>{0.5f, 0.5f, 0.5f}));
-    writeImage(d / "rgba.png", 1, 1, 4, {1.0f, 0.0f, 128 / 255.0f, 0.0f}, OIIO::TypeDesc::UINT8);
+    writeTestImage(d / "rgba.png", 1, 1, 4, {1.0f, 0.0f, 128 / 255.0f, 0.0f}, OIIO::TypeDesc::UINT8);
     RgbImage rgba = readRgbImage((d / "rgba.png").string(), ImageEncoding::SRGB, {});
     ASSERT_EQ(rgba.rgb.size(), 3u);
     EXPECT_FLOAT_EQ(rgba.rgb[0], 1.0f);
@@ -127,7 +111,7 @@ TEST(Image, GreyIsReplicatedAndAlphaDropped) {
 }
 
 TEST(Image, Errors) {
-    fs::path d = tempDir("errors");
+    fs::path d = tempDir("images_errors");
     const SourceLoc at{"s.pbrt", 3, 5};
     auto fails = [&](const fs::path& p, const std::string& part) -> ::testing::AssertionResult {
         try {
@@ -156,8 +140,8 @@ TEST(Image, Errors) {
 // --- Texture "imagemap" --------------------------------------------------------------------------
 
 TEST(Texture, DefaultsAndDecodedTexels) {
-    fs::path d = tempDir("tex");
-    writeImage(d / "t.png", 2, 1, 3, {128 / 255.0f, 0, 1, 0, 1, 0}, OIIO::TypeDesc::UINT8);
+    fs::path d = tempDir("images_tex");
+    writeTestImage(d / "t.png", 2, 1, 3, {128 / 255.0f, 0, 1, 0, 1, 0}, OIIO::TypeDesc::UINT8);
     Scene s = parseIn(d, W + "Texture \"checks\" \"spectrum\" \"imagemap\" \"string filename\" \"t.png\"\n"
                              "Material \"diffuse\" \"texture reflectance\" \"checks\"\n");
     ASSERT_EQ(s.textures.size(), 1u);
@@ -179,8 +163,8 @@ TEST(Texture, DefaultsAndDecodedTexels) {
 }
 
 TEST(Texture, AllParameters) {
-    fs::path d = tempDir("texparams");
-    writeImage(d / "t.png", 1, 1, 3, {128 / 255.0f, 0, 0}, OIIO::TypeDesc::UINT8);
+    fs::path d = tempDir("images_texparams");
+    writeTestImage(d / "t.png", 1, 1, 3, {128 / 255.0f, 0, 0}, OIIO::TypeDesc::UINT8);
     Scene s = parseIn(d, W + "Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"t.png\" "
                              "\"string encoding\" \"linear\" \"float uscale\" 4 \"float vscale\" 2 \"float udelta\" 0.5 "
                              "\"float vdelta\" -0.25 \"string wrap\" \"repeat\" \"string filter\" \"bilinear\" "
@@ -194,9 +178,9 @@ TEST(Texture, AllParameters) {
 }
 
 TEST(Texture, MayBeDefinedAfterTheMaterialAndIsSharedByName) {
-    fs::path d = tempDir("texlater");
-    writeImage(d / "a.exr", 1, 1, 3, {0.1f, 0.2f, 0.3f});
-    writeImage(d / "b.exr", 1, 1, 3, {0.3f, 0.2f, 0.1f});
+    fs::path d = tempDir("images_texlater");
+    writeTestImage(d / "a.exr", 1, 1, 3, {0.1f, 0.2f, 0.3f});
+    writeTestImage(d / "b.exr", 1, 1, 3, {0.3f, 0.2f, 0.1f});
     Scene s = parseIn(d, W + "MakeNamedMaterial \"m\" \"string type\" \"diffuse\" \"texture reflectance\" \"b\"\n"
                              "Texture \"a\" \"spectrum\" \"imagemap\" \"string filename\" \"a.exr\"\n"
                              "Texture \"b\" \"spectrum\" \"imagemap\" \"string filename\" \"b.exr\"\n"
@@ -208,10 +192,10 @@ TEST(Texture, MayBeDefinedAfterTheMaterialAndIsSharedByName) {
 }
 
 TEST(Texture, Errors) {
-    fs::path d = tempDir("texerrors");
-    writeImage(d / "ok.png", 1, 1, 3, {1, 1, 1}, OIIO::TypeDesc::UINT8);
-    writeImage(d / "nan.exr", 3, 2, 3, {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, kNaN, 0, 0, 0, 0});
-    writeImage(d / "inf.exr", 1, 1, 3, {0, 0, kInf});
+    fs::path d = tempDir("images_texerrors");
+    writeTestImage(d / "ok.png", 1, 1, 3, {1, 1, 1}, OIIO::TypeDesc::UINT8);
+    writeTestImage(d / "nan.exr", 3, 2, 3, {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, kNaN, 0, 0, 0, 0});
+    writeTestImage(d / "inf.exr", 1, 1, 3, {0, 0, kInf});
     writeFile(d / "text.png", "not an image\n");
     writeFile(d / "empty.ppm", "P6\n0 0\n255\n");
     const std::string T = "Texture \"t\" \"spectrum\" \"imagemap\" ";
@@ -276,10 +260,10 @@ TEST(Texture, CommittedSceneFile) {
 // --- LightSource "infinite" with an image --------------------------------------------------------
 
 TEST(EnvironmentMap, SquareIsEqualAreaAndKeepsTexels) {
-    fs::path d = tempDir("envsquare");
+    fs::path d = tempDir("images_envsquare");
     std::vector<float> px = constant(8, 8, glm::vec3(0.5f, 1.0f, 2.0f));
     px[0] = 7.0f;
-    writeImage(d / "sky.exr", 8, 8, 3, px);
+    writeTestImage(d / "sky.exr", 8, 8, 3, px);
     Scene s = parseIn(d, W + "Rotate 90 1 0 0\nLightSource \"infinite\" \"string filename\" \"sky.exr\" \"float scale\" 3");
     ASSERT_EQ(s.lights.size(), 1u);
     const SceneLight& l = s.lights[0];
@@ -297,8 +281,8 @@ TEST(EnvironmentMap, SquareIsEqualAreaAndKeepsTexels) {
 }
 
 TEST(EnvironmentMap, TwoToOneIsLatLong) {
-    fs::path d = tempDir("envlatlong");
-    writeImage(d / "sky.exr", 16, 8, 3, constant(16, 8, glm::vec3(1.0f)));
+    fs::path d = tempDir("images_envlatlong");
+    writeTestImage(d / "sky.exr", 16, 8, 3, constant(16, 8, glm::vec3(1.0f)));
     Scene s = parseIn(d, W + "LightSource \"infinite\" \"string filename\" \"sky.exr\"");
     EXPECT_EQ(s.lights[0].mapping, SceneLight::Mapping::LatLong);
     EXPECT_EQ(s.lights[0].emission, glm::vec3(1.0f));
@@ -306,8 +290,8 @@ TEST(EnvironmentMap, TwoToOneIsLatLong) {
 }
 
 TEST(EnvironmentMap, PngIsSrgbDecodedAndGreyReplicated) {
-    fs::path d = tempDir("envpng");
-    writeImage(d / "sky.png", 2, 1, 1, {128 / 255.0f, 1.0f}, OIIO::TypeDesc::UINT8);
+    fs::path d = tempDir("images_envpng");
+    writeTestImage(d / "sky.png", 2, 1, 1, {128 / 255.0f, 1.0f}, OIIO::TypeDesc::UINT8);
     Scene s = parseIn(d, W + "LightSource \"infinite\" \"string filename\" \"sky.png\"");
     const SceneLight& l = s.lights[0];
     EXPECT_EQ(l.mapping, SceneLight::Mapping::LatLong);
@@ -319,11 +303,11 @@ TEST(EnvironmentMap, PngIsSrgbDecodedAndGreyReplicated) {
 TEST(EnvironmentMap, IlluminanceOfAConstantMapIsPiL) {
     // E = integral of L cos(theta) over the upper hemisphere = pi * Y(L) for a constant map, so
     // "illuminance" 10 must give a multiplier k with k * pi * Y(L) = 10 (times scale).
-    fs::path d = tempDir("envillum");
+    fs::path d = tempDir("images_envillum");
     const glm::vec3 L(0.5f, 1.0f, 2.0f);
-    writeImage(d / "ll.exr", 16, 8, 3, constant(16, 8, L));
-    writeImage(d / "ll_odd.exr", 14, 7, 3, constant(14, 7, L));  // a row straddles the horizon
-    writeImage(d / "sq.exr", 64, 64, 3, constant(64, 64, L));
+    writeTestImage(d / "ll.exr", 16, 8, 3, constant(16, 8, L));
+    writeTestImage(d / "ll_odd.exr", 14, 7, 3, constant(14, 7, L));  // a row straddles the horizon
+    writeTestImage(d / "sq.exr", 64, 64, 3, constant(64, 64, L));
     for (const char* f : {"ll.exr", "ll_odd.exr"}) {
         Scene s = parseIn(d, W + "LightSource \"infinite\" \"string filename\" \"" + f + "\" \"float illuminance\" 10");
         EXPECT_NEAR(s.lights[0].emission.r * kPi * luminance(L), 10.0f, 1e-4f) << f;  // exact per row
@@ -337,22 +321,22 @@ TEST(EnvironmentMap, IlluminanceOfAConstantMapIsPiL) {
 
 TEST(EnvironmentMap, IlluminanceCountsOnlyTheUpperHemisphere) {
     // Lat-long, top half (+z) 1, bottom half 100: only the top counts.
-    fs::path d = tempDir("envupper");
+    fs::path d = tempDir("images_envupper");
     std::vector<float> px = constant(8, 4, glm::vec3(1.0f));
     for (size_t i = px.size() / 2; i < px.size(); ++i) px[i] = 100.0f;
-    writeImage(d / "sky.exr", 8, 4, 3, px);
+    writeTestImage(d / "sky.exr", 8, 4, 3, px);
     Scene s = parseIn(d, W + "LightSource \"infinite\" \"string filename\" \"sky.exr\" \"float illuminance\" 1");
     EXPECT_NEAR(s.lights[0].emission.r * kPi, 1.0f, 1e-5f);
 }
 
 TEST(EnvironmentMap, BadTexelsBecomeZeroWithAWarning) {
-    fs::path d = tempDir("envbad");
+    fs::path d = tempDir("images_envbad");
     std::vector<float> px = constant(8, 8, glm::vec3(1.0f));
     px[3 * 5 + 1] = kNaN;  // texel 5, green
     px[3 * 9 + 0] = -2.0f; // texel 9, red
     px[3 * 9 + 2] = kInf;  // texel 9 again, blue: still one texel
     px[3 * 63 + 2] = -kInf;
-    writeImage(d / "x.exr", 8, 8, 3, px);
+    writeTestImage(d / "x.exr", 8, 8, 3, px);
     Scene s = parseIn(d, W + "  LightSource \"infinite\" \"string filename\" \"x.exr\"");
     ASSERT_EQ(s.warnings.size(), 1u);
     EXPECT_EQ(s.warnings[0], "i.pbrt:2:3: environment map \"" + (d / "x.exr").string() +
@@ -367,10 +351,10 @@ TEST(EnvironmentMap, BadTexelsBecomeZeroWithAWarning) {
 }
 
 TEST(EnvironmentMap, Errors) {
-    fs::path d = tempDir("enverrors");
-    writeImage(d / "wide.exr", 12, 8, 3, constant(12, 8, glm::vec3(1.0f)));
-    writeImage(d / "ok.exr", 2, 1, 3, constant(2, 1, glm::vec3(1.0f)));
-    writeImage(d / "black_top.exr", 2, 2, 3, {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});
+    fs::path d = tempDir("images_enverrors");
+    writeTestImage(d / "wide.exr", 12, 8, 3, constant(12, 8, glm::vec3(1.0f)));
+    writeTestImage(d / "ok.exr", 2, 1, 3, constant(2, 1, glm::vec3(1.0f)));
+    writeTestImage(d / "black_top.exr", 2, 2, 3, {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});
     writeFile(d / "text.png", "not a png");
     const std::string I = "LightSource \"infinite\" ";
     EXPECT_TRUE(failsAt(d, W + I + "\"string filename\" \"wide.exr\"", "i.pbrt:2:1",

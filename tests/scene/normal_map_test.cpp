@@ -5,6 +5,7 @@
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include "image_files.h"
 #include "scene_error_matchers.h"
 
 #include <cmath>
@@ -17,23 +18,8 @@ namespace kettle {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path tempDir(const std::string& name) {
-    fs::path d = fs::path(::testing::TempDir()) / ("kettle_normalmaps_" + name);
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
-
-void writeImage(const fs::path& path, int w, int h, int channels, const std::vector<float>& pixels,
-                OIIO::TypeDesc format) {
-    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path.string());
-    ASSERT_TRUE(out) << OIIO::geterror();
-    OIIO::ImageSpec spec(w, h, channels, format);
-    ASSERT_TRUE(out->open(path.string(), spec)) << out->geterror();
-    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data())) << out->geterror();
-    out->close();
-}
+using test::writeTestImage;
+fs::path tempDir(const std::string& name) { return test::freshTempDir(name); }
 
 // 2 x 2: top row (0.6, 0.5, 0.9) and flat, bottom row flat and (0.5, 0.3, 0.95), as rgb.
 std::vector<float> smallMap() {
@@ -54,8 +40,8 @@ const std::string Quad =
 }  // namespace
 
 TEST(NormalMap, DecodedNormalisedAndTopRowFirst) {
-    fs::path d = tempDir("decode");
-    writeImage(d / "n.png", 2, 2, 3, smallMap(), OIIO::TypeDesc::UINT16);
+    fs::path d = tempDir("normalmaps_decode");
+    writeTestImage(d / "n.png", 2, 2, 3, smallMap(), OIIO::TypeDesc::UINT16);
     SceneNormalMap m = readNormalMap((d / "n.png").string(), {});
     ASSERT_EQ(m.width, 2);
     ASSERT_EQ(m.height, 2);
@@ -70,8 +56,8 @@ TEST(NormalMap, DecodedNormalisedAndTopRowFirst) {
 }
 
 TEST(NormalMap, MaterialsShareOneMapPerFile) {
-    fs::path d = tempDir("share");
-    writeImage(d / "n.png", 2, 2, 3, smallMap(), OIIO::TypeDesc::UINT16);
+    fs::path d = tempDir("normalmaps_share");
+    writeTestImage(d / "n.png", 2, 2, 3, smallMap(), OIIO::TypeDesc::UINT16);
     Scene s = parseIn(d, W + "Material \"conductor\" \"string normalmap\" \"n.png\"\n"
                              "Material \"diffuse\" \"string normalmap\" \"n.png\"\n"
                              "Material \"glint\" \"string normalmap\" \"./n.png\"" + Quad);
@@ -87,8 +73,8 @@ TEST(NormalMap, MaterialsShareOneMapPerFile) {
 }
 
 TEST(NormalMap, GlintParameters) {
-    fs::path d = tempDir("params");
-    writeImage(d / "n.png", 2, 2, 3, smallMap(), OIIO::TypeDesc::UINT16);
+    fs::path d = tempDir("normalmaps_params");
+    writeTestImage(d / "n.png", 2, 2, 3, smallMap(), OIIO::TypeDesc::UINT16);
     Scene s = parseIn(d, W + "Material \"glint\" \"string normalmap\" \"n.png\" \"float sigma_r\" 0.002 "
                              "\"float uroughness\" 0.04 \"float vroughness\" 0.09 \"rgb reflectance\" [0.9 0.8 0.7]" + Quad);
     const SceneMaterial& g = s.materials[1];
@@ -100,11 +86,11 @@ TEST(NormalMap, GlintParameters) {
 }
 
 TEST(NormalMap, BadNormalsAreRepairedAndCounted) {
-    fs::path d = tempDir("repair");
+    fs::path d = tempDir("normalmaps_repair");
     const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
     // NaN, Inf, zero length (rgb 0.5 = n 0), below the surface (z < 0), and one good texel.
     std::vector<float> px = {nan, 0.5f, 1.0f, 0.5f, inf, 1.0f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.1f, 0.5f, 0.5f, 1.0f, 0.5f, 0.5f, 1.0f};
-    writeImage(d / "bad.exr", 3, 2, 3, px, OIIO::TypeDesc::FLOAT);
+    writeTestImage(d / "bad.exr", 3, 2, 3, px, OIIO::TypeDesc::FLOAT);
     Scene s = parseIn(d, W + "Material \"glint\" \"string normalmap\" \"bad.exr\"" + Quad);
     ASSERT_EQ(s.normalMaps.size(), 1u);
     EXPECT_EQ(s.normalMaps[0].repaired, 4u);
@@ -118,10 +104,10 @@ TEST(NormalMap, BadNormalsAreRepairedAndCounted) {
 }
 
 TEST(NormalMap, Errors) {
-    fs::path d = tempDir("errors");
-    writeImage(d / "n.png", 2, 2, 3, smallMap(), OIIO::TypeDesc::UINT16);
-    writeImage(d / "grey.png", 2, 2, 1, {0.5f, 0.5f, 0.5f, 0.5f}, OIIO::TypeDesc::UINT8);
-    writeImage(d / "ga.png", 2, 2, 2, {0.5f, 1, 0.5f, 1, 0.5f, 1, 0.5f, 1}, OIIO::TypeDesc::UINT8);
+    fs::path d = tempDir("normalmaps_errors");
+    writeTestImage(d / "n.png", 2, 2, 3, smallMap(), OIIO::TypeDesc::UINT16);
+    writeTestImage(d / "grey.png", 2, 2, 1, {0.5f, 0.5f, 0.5f, 0.5f}, OIIO::TypeDesc::UINT8);
+    writeTestImage(d / "ga.png", 2, 2, 2, {0.5f, 1, 0.5f, 1, 0.5f, 1, 0.5f, 1}, OIIO::TypeDesc::UINT8);
     const std::string G = "Material \"glint\" \"string normalmap\" ";
     EXPECT_TRUE(failsAt(d, W + G + "\"none.png\"" + Quad, "n.pbrt:2:37",
                         "cannot read image \"" + (d / "none.png").string() + "\": no such file"));
