@@ -22,6 +22,8 @@ namespace kettle {
 namespace {
 
 using glints::NdfQuery;
+using glints::referenceFootprint;
+using glints::referenceMap;
 
 // A normal map from its normals' (x, y) per element (x, y up from the bottom row).
 SceneNormalMap mapFromField(int w, int h, const std::function<glm::vec2(int, int)>& nxy) {
@@ -60,28 +62,6 @@ SceneNormalMap smoothRandomMap(int size, float amp, uint32_t seed, bool brushed)
         }
         return n * (amp / 3.0f);
     });
-}
-
-reference::NormalMapD referenceMap(const SceneNormalMap& m) {
-    reference::NormalMapD r;
-    r.width = m.width;
-    r.height = m.height;
-    r.nxy.resize(size_t(m.width) * size_t(m.height) * 2);
-    for (size_t i = 0; i < size_t(m.width) * size_t(m.height); ++i) {
-        r.nxy[2 * i] = m.normals[3 * i];
-        r.nxy[2 * i + 1] = m.normals[3 * i + 1];
-    }
-    return r;
-}
-
-reference::FootprintD referenceFootprint(const NdfQuery& q) {
-    reference::FootprintD f;
-    f.u = double(q.base.x) + double(q.frac.x);
-    f.v = double(q.base.y) + double(q.frac.y);
-    f.s00 = q.s00;
-    f.s01 = q.s01;
-    f.s11 = q.s11;
-    return f;
 }
 
 double gauss2(glm::dvec2 x, glm::dvec2 mean, double c00, double c01, double c11) {
@@ -348,10 +328,9 @@ BrdfSamples sampleBrdf(const Glints& g, const dev::Material& m, const NdfQuery& 
     ocl::Context& ctx = test::deviceContext();
     ocl::Buffer mb(ctx, sizeof(m), &m), out(ctx, 2 * size_t(n) * sizeof(dev::float4));
     ocl::Kernel k = ctx.kernel("kernels/test_glints.cl", "test_glint_sample");
-    cl_uint i = 0;
-    g.device->setArgs(k, i);
-    k.arg(i++, mb).arg(i++, q.baseRecord()).arg(i++, q.record0()).arg(i++, q.record1())
-        .arg(i++, dev::float4{wo.x, wo.y, wo.z, 0}).arg(i++, seed).arg(i++, out).arg(i++, n).run(n);
+    cl_uint i = g.device->setArgs(k);
+    k.arg(i, mb).arg(i + 1, q.baseRecord()).arg(i + 2, q.record0()).arg(i + 3, q.record1())
+        .arg(i + 4, dev::float4{wo.x, wo.y, wo.z, 0}).arg(i + 5, seed).arg(i + 6, out).arg(i + 7, n).run(n);
     return {out.readVector<dev::float4>(2 * size_t(n))};
 }
 
@@ -367,10 +346,9 @@ std::vector<dev::float4> evalBrdf(const Glints& g, const dev::Material& m, const
     const uint32_t n = (uint32_t)pairs.size();
     ocl::Buffer mb(ctx, sizeof(m), &m), db = ocl::Buffer::fromVector(ctx, dirs), out(ctx, n * sizeof(dev::float4));
     ocl::Kernel k = ctx.kernel("kernels/test_glints.cl", "test_glint_eval");
-    cl_uint i = 0;
-    g.device->setArgs(k, i);
-    k.arg(i++, mb).arg(i++, q.baseRecord()).arg(i++, q.record0()).arg(i++, q.record1()).arg(i++, db).arg(i++, out)
-        .arg(i++, n).run(n);
+    cl_uint i = g.device->setArgs(k);
+    k.arg(i, mb).arg(i + 1, q.baseRecord()).arg(i + 2, q.record0()).arg(i + 3, q.record1()).arg(i + 4, db)
+        .arg(i + 5, out).arg(i + 6, n).run(n);
     return out.readVector<dev::float4>(n);
 }
 

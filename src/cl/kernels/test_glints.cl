@@ -30,14 +30,20 @@ KETTLE_KERNEL void test_glint_ndf_grid(GLINT_BUFFER_PARAMS, int4 base, float4 r0
     out[i] = (float4)(glint_ndf_eval(&g, &q, s[i]), q.mass, 0.0f, 0.0f);
 }
 
+// The BSDF context of a glint hit with the query of a host record.
+static inline BsdfContext test_glint_context(GlintBuffers g, int4 base, float4 r0, float4 r1) {
+    BsdfContext ctx = bsdf_context_none();
+    ctx.glints = g;
+    ctx.glint = glint_query_from_record(base, r0, r1);
+    return ctx;
+}
+
 // BRDF samples of one query: out[2i] = (wi, pdf), out[2i+1] = (weight, ok).
 KETTLE_KERNEL void test_glint_sample(GLINT_BUFFER_PARAMS, __global const Material* material, int4 base, float4 r0,
                                      float4 r1, float4 wo, uint seed, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    BsdfContext ctx = bsdf_context_none();
-    ctx.glints = glint_buffers_make(maps, normals, jacobians, bounds);
-    ctx.glint = glint_query_from_record(base, r0, r1);
+    BsdfContext ctx = test_glint_context(glint_buffers_make(maps, normals, jacobians, bounds), base, r0, r1);
     const Material m = *material;
     Rng rng = rng_make(i, 0u, seed);
     float uc = rng_next(&rng);
@@ -53,9 +59,7 @@ KETTLE_KERNEL void test_glint_eval(GLINT_BUFFER_PARAMS, __global const Material*
                                    float4 r1, __global const float4* dirs, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    BsdfContext ctx = bsdf_context_none();
-    ctx.glints = glint_buffers_make(maps, normals, jacobians, bounds);
-    ctx.glint = glint_query_from_record(base, r0, r1);
+    BsdfContext ctx = test_glint_context(glint_buffers_make(maps, normals, jacobians, bounds), base, r0, r1);
     const Material m = *material;
     float pdf;
     float3 f = bsdf_eval(&ctx, &m, dirs[2 * i].xyz, dirs[2 * i + 1].xyz, true, &pdf);

@@ -422,8 +422,7 @@ public:
     // a warm-up launch. local = work-group size (1 spreads uneven queries over the cores).
     std::vector<float> ndf(const Batch& b, size_t local = 64, int repeat = 0, double* seconds = nullptr) {
         Uploaded u(ctx_, b, sizeof(float));
-        cl_uint i = 0;
-        buffers_.setArgs(ndf_, i);
+        cl_uint i = buffers_.setArgs(ndf_);
         ndf_.arg(i, u.bases).arg(i + 1, u.recs).arg(i + 2, u.s).arg(i + 3, u.out).arg(i + 4, u.n);
         ndf_.run(u.n, local);
         double best = INFINITY;
@@ -447,8 +446,7 @@ public:
     std::unique_ptr<Uploaded> upload(const Batch& b) { return std::make_unique<Uploaded>(ctx_, b, sizeof(float)); }
     // Seconds of one launch of bench_glint_ndf over `u`.
     double timeNdf(const Uploaded& u, size_t local = 64) {
-        cl_uint i = 0;
-        buffers_.setArgs(ndf_, i);
+        cl_uint i = buffers_.setArgs(ndf_);
         ndf_.arg(i, u.bases).arg(i + 1, u.recs).arg(i + 2, u.s).arg(i + 3, u.out).arg(i + 4, u.n);
         auto t0 = Clock::now();
         ndf_.run(u.n, local);
@@ -457,8 +455,7 @@ public:
     // The naive form over the whole window (absolute: float absolute positions).
     std::vector<float> naive(const Batch& b, bool absolute, size_t local = 1) {
         Uploaded u(ctx_, b, sizeof(float));
-        cl_uint i = 0;
-        buffers_.setArgs(naive_, i);
+        cl_uint i = buffers_.setArgs(naive_);
         naive_.arg(i, u.bases).arg(i + 1, u.recs).arg(i + 2, u.s).arg(i + 3, cl_uint(absolute ? 1 : 0)).arg(i + 4, u.out).arg(i + 5, u.n);
         naive_.run(u.n, local);
         return u.out.readVector<float>(u.n);
@@ -466,8 +463,7 @@ public:
     // (window, passing the box test, lanes computed, contributing = term >= fraction D) per query.
     std::vector<dev::uint4> count(const Batch& b, float fraction, size_t local = 8) {
         Uploaded u(ctx_, b, sizeof(dev::uint4));
-        cl_uint i = 0;
-        buffers_.setArgs(count_, i);
+        cl_uint i = buffers_.setArgs(count_);
         count_.arg(i, u.bases).arg(i + 1, u.recs).arg(i + 2, u.s).arg(i + 3, fraction).arg(i + 4, u.out).arg(i + 5, u.n);
         count_.run(u.n, local);
         return u.out.readVector<dev::uint4>(u.n);
@@ -1067,13 +1063,7 @@ std::unique_ptr<StabMap> makeStabMap(int size, bool shear45) {
     }
     SceneNormalMap sm = sceneMap(glints::normalmapFromHeights(hf), m->name);
     glints::appendGlintMap(m->arrays, sm);
-    m->rmap.width = sm.width;
-    m->rmap.height = sm.height;
-    m->rmap.nxy.resize(size_t(sm.width) * size_t(sm.height) * 2);
-    for (size_t i = 0; i < size_t(sm.width) * size_t(sm.height); ++i) {
-        m->rmap.nxy[2 * i] = sm.normals[3 * i];
-        m->rmap.nxy[2 * i + 1] = sm.normals[3 * i + 1];
-    }
+    m->rmap = glints::referenceMap(sm);
     return m;
 }
 
@@ -1177,12 +1167,7 @@ void evaluateCells(GlintBench& bench, const StabMap& map, std::vector<StabPoint>
         StabPoint& p = points[order[k]];
         QueryD d = prepareD(p.q);
         if (p.quad) {
-            reference::FootprintD fp;
-            fp.u = double(p.q.base.x) + double(p.q.frac.x);
-            fp.v = double(p.q.base.y) + double(p.q.frac.y);
-            fp.s00 = p.q.s00;
-            fp.s01 = p.q.s01;
-            fp.s11 = p.q.s11;
+            reference::FootprintD fp = glints::referenceFootprint(p.q);
             p.ref = reference::pndfElements(map.rmap, fp, p.s.x, p.s.y, p.q.sigmaR, double(GLINT_SIGMA_H));
             if (ellipseWindow(d) <= opt.crossLimit) p.cross = closedFormD(el, d, p.s.x, p.s.y);
         } else {

@@ -8,8 +8,9 @@ GlintDeviceBuffers::GlintDeviceBuffers(ocl::Context& ctx, const GlintArrays& a)
       jacobians(ocl::Buffer::fromVector(ctx, a.jacobians)),
       bounds(ocl::Buffer::fromVector(ctx, a.bounds)) {}
 
-void GlintDeviceBuffers::setArgs(ocl::Kernel& k, cl_uint& index) const {
-    k.arg(index++, maps).arg(index++, normals).arg(index++, jacobians).arg(index++, bounds);
+cl_uint GlintDeviceBuffers::setArgs(ocl::Kernel& k, cl_uint first) const {
+    k.arg(first, maps).arg(first + 1, normals).arg(first + 2, jacobians).arg(first + 3, bounds);
+    return first + 4;
 }
 
 namespace {
@@ -20,15 +21,37 @@ std::vector<dev::float2> toFloat2(const std::vector<glm::vec2>& s) {
 }
 }  // namespace
 
+reference::NormalMapD referenceMap(const SceneNormalMap& map) {
+    reference::NormalMapD r;
+    r.width = map.width;
+    r.height = map.height;
+    const size_t texels = size_t(map.width) * size_t(map.height);
+    r.nxy.resize(2 * texels);
+    for (size_t i = 0; i < texels; ++i) {
+        r.nxy[2 * i] = map.normals[3 * i];
+        r.nxy[2 * i + 1] = map.normals[3 * i + 1];
+    }
+    return r;
+}
+
+reference::FootprintD referenceFootprint(const NdfQuery& q) {
+    reference::FootprintD f;
+    f.u = double(q.base.x) + double(q.frac.x);
+    f.v = double(q.base.y) + double(q.frac.y);
+    f.s00 = q.s00;
+    f.s01 = q.s01;
+    f.s11 = q.s11;
+    return f;
+}
+
 std::vector<float> evaluateNdf(ocl::Context& ctx, const GlintDeviceBuffers& g, const NdfQuery& q,
                                const std::vector<glm::vec2>& s, float* mass) {
     if (s.empty()) return {};
     const uint32_t n = (uint32_t)s.size();
     ocl::Buffer sb = ocl::Buffer::fromVector(ctx, toFloat2(s)), out(ctx, n * sizeof(dev::float4));
     ocl::Kernel k = ctx.kernel("kernels/test_glints.cl", "test_glint_ndf_grid");
-    cl_uint i = 0;
-    g.setArgs(k, i);
-    k.arg(i++, q.baseRecord()).arg(i++, q.record0()).arg(i++, q.record1()).arg(i++, sb).arg(i++, out).arg(i++, n).run(n);
+    cl_uint i = g.setArgs(k);
+    k.arg(i, q.baseRecord()).arg(i + 1, q.record0()).arg(i + 2, q.record1()).arg(i + 3, sb).arg(i + 4, out).arg(i + 5, n).run(n);
     std::vector<dev::float4> r = out.readVector<dev::float4>(n);
     std::vector<float> d(n);
     for (uint32_t j = 0; j < n; ++j) d[j] = r[j].x;
@@ -50,9 +73,8 @@ std::vector<float> evaluateNdfPairs(ocl::Context& ctx, const GlintDeviceBuffers&
     ocl::Buffer bb = ocl::Buffer::fromVector(ctx, bases), rb = ocl::Buffer::fromVector(ctx, recs),
                 sb = ocl::Buffer::fromVector(ctx, toFloat2(s)), out(ctx, n * sizeof(dev::float4));
     ocl::Kernel k = ctx.kernel("kernels/test_glints.cl", "test_glint_ndf");
-    cl_uint i = 0;
-    g.setArgs(k, i);
-    k.arg(i++, bb).arg(i++, rb).arg(i++, sb).arg(i++, out).arg(i++, n).run(n);
+    cl_uint i = g.setArgs(k);
+    k.arg(i, bb).arg(i + 1, rb).arg(i + 2, sb).arg(i + 3, out).arg(i + 4, n).run(n);
     std::vector<dev::float4> r = out.readVector<dev::float4>(n);
     std::vector<float> d(n);
     for (uint32_t j = 0; j < n; ++j) d[j] = r[j].x;

@@ -4,6 +4,7 @@
 
 #include "cl/runtime.h"
 #include "glints/glint_map.h"
+#include "reference/glint_reference.h"
 
 #include <glm/glm.hpp>
 
@@ -14,8 +15,8 @@ namespace kettle::glints {
 struct GlintDeviceBuffers {
     ocl::Buffer maps, normals, jacobians, bounds;
     GlintDeviceBuffers(ocl::Context& ctx, const GlintArrays& arrays);
-    // Sets arguments index..index+3 (the kernels' TEST_GLINT_BUFFERS).
-    void setArgs(ocl::Kernel& k, cl_uint& index) const;
+    // Sets arguments first..first+3 (the kernels' GLINT_BUFFER_PARAMS); returns first + 4.
+    cl_uint setArgs(ocl::Kernel& k, cl_uint first = 0) const;
 };
 
 // One P-NDF query: footprint centre (U, V) in texels as an integer texel plus a fraction in
@@ -33,6 +34,11 @@ struct NdfQuery {
     dev::float4 record0() const { return {frac.x, frac.y, sigmaR, 0.0f}; }
     dev::float4 record1() const { return {s00, s01, s11, 0.0f}; }
 };
+
+// The same map and query as the double reference takes them (the reference depends on nothing of
+// kettle's, so the conversion lives here).
+reference::NormalMapD referenceMap(const SceneNormalMap& map);
+reference::FootprintD referenceFootprint(const NdfQuery& q);
 
 // D(s) for one query at many s; `mass` (if given) receives the query's E.
 std::vector<float> evaluateNdf(ocl::Context& ctx, const GlintDeviceBuffers& g, const NdfQuery& q,

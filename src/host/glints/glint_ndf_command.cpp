@@ -65,18 +65,8 @@ int runGlintNdf(const GlintNdfArgs& args) {
     std::vector<double> ref(s.size(), 0.0);
     double refSeconds = 0.0;
     if (args.reference) {
-        reference::NormalMapD rm;
-        rm.width = map.width;
-        rm.height = map.height;
-        for (size_t i = 0; i < map.normals.size(); i += 3) {
-            rm.nxy.push_back(map.normals[i]);
-            rm.nxy.push_back(map.normals[i + 1]);
-        }
-        reference::FootprintD fp;
-        fp.u = double(q.base.x) + q.frac.x;
-        fp.v = double(q.base.y) + q.frac.y;
-        fp.s00 = q.s00;
-        fp.s11 = q.s11;
+        reference::NormalMapD rm = referenceMap(map);
+        reference::FootprintD fp = referenceFootprint(q);
         auto r0 = std::chrono::steady_clock::now();
         std::atomic<size_t> next{0};
         std::vector<std::thread> pool;
