@@ -25,6 +25,13 @@ find_package(glm REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(Threads REQUIRED)
+# OpenVDB (density grids of media): Debian ships its FindOpenVDB.cmake (and the FindTBB, FindBlosc,
+# ... it uses) outside CMake's search path. Added for this one call only, so those modules do not
+# shadow CMake's own for any later find_package.
+set(KETTLE_SAVED_MODULE_PATH ${CMAKE_MODULE_PATH})
+list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB /usr/lib/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED COMPONENTS openvdb)
+set(CMAKE_MODULE_PATH ${KETTLE_SAVED_MODULE_PATH})
 
 # --- OpenCL sources, embedded at build time --------------------------------------------------
 # Every file under src/cl/ is embedded under its path relative to src/cl/. The runtime resolves
@@ -40,11 +47,12 @@ add_custom_command(
   COMMENT "Embedding OpenCL sources")
 
 # --- Scene description: parser, PLY, spectra (no OpenCL) --------------------------------------
-file(GLOB KETTLE_SCENE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/host/scene/*.cpp)
+file(GLOB KETTLE_SCENE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/host/scene/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/host/media/*.cpp)
 add_library(kettle_scene STATIC ${KETTLE_SCENE_SOURCES})
 target_include_directories(kettle_scene PUBLIC ${PROJECT_SOURCE_DIR}/src/host ${PROJECT_SOURCE_DIR}/src/cl)
 target_include_directories(kettle_scene SYSTEM PRIVATE ${OIIO_INCLUDE_DIR})
-target_link_libraries(kettle_scene PUBLIC glm::glm ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY})
+target_link_libraries(kettle_scene PUBLIC glm::glm ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY} OpenVDB::openvdb)
 target_compile_options(kettle_scene PRIVATE -Wall -Wextra)
 
 # --- Everything else on the host --------------------------------------------------------------

@@ -7,6 +7,7 @@ cd "$(dirname "$0")/.."
 packages=(cmake g++ make pkg-config
           pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo
           libopenimageio-dev libglm-dev libembree-dev libcli11-dev libgtest-dev
+          libopenvdb-dev libboost-iostreams-dev   # density grids; OpenVDB's headers and CMake module need Boost
           clang libclang-rt-dev   # clang: the fuzz test (tests/fuzz)
           oclgrind)               # the Oclgrind guard (tests/oclgrind)
 missing=()

@@ -56,12 +56,14 @@ inline void addLight(Scene& s, SceneLight::Type type, glm::vec3 emission, glm::v
     s.lights.push_back(l);
 }
 
-inline Image render(const Scene& scene, int spp, uint32_t seed = 1, uint32_t misMode = MIS_BOTH) {
+inline Image render(const Scene& scene, int spp, uint32_t seed = 1, uint32_t misMode = MIS_BOTH,
+                    uint32_t mediaSampling = MEDIA_SAMPLING_MIS) {
     Renderer r(test::deviceContext(), scene);
     RenderOptions o;
     o.spp = spp;
     o.seed = seed;
     o.misMode = misMode;
+    o.mediaSampling = mediaSampling;
     RenderStats stats;
     Image img = r.render(o, stats);
     EXPECT_EQ(stats.nonfinite, 0u);

@@ -29,7 +29,7 @@ TEST(ParserErrors, UnknownDirective) {
 }
 
 TEST(ParserErrors, UnsupportedDirectives) {
-    for (const char* d : {"MakeNamedMedium", "MediumInterface", "ObjectBegin", "ObjectEnd", "ObjectInstance",
+    for (const char* d : {"ObjectBegin", "ObjectEnd", "ObjectInstance",
                           "CoordinateSystem", "CoordSysTransform", "TransformBegin", "TransformEnd", "ColorSpace", "Option",
                           "Attribute", "TransformTimes", "ActiveTransform", "Accelerator", "Import"}) {
         EXPECT_TRUE(failsAt(W + "   " + d + " \"x\"", "e.pbrt:2:4", std::string("unsupported directive \"") + d + "\""))

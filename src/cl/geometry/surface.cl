@@ -20,6 +20,26 @@ typedef struct {
     uint material;
 } SurfaceHit;
 
+// The unit geometric and shading normals at hit `h`: the winding's normal, turned to the side of
+// the interpolated vertex normals when the mesh has them (then it points to the outside of a
+// MediumInterface or a dielectric, as in pbrt-v4).
+static inline float3 surface_normals(__global const Triangle* tris, __global const TriangleInfo* infos,
+                                     __global const Vertex* verts, Hit h, float3* ns_out) {
+    Triangle tri = tris[h.prim];
+    TriangleInfo info = infos[h.prim];
+    Vertex v0 = verts[info.i0], v1 = verts[info.i1], v2 = verts[info.i2];
+    float3 ng = normalize(cross(tri.v0.xyz - tri.v2.xyz, tri.v1.xyz - tri.v2.xyz));
+    float3 ns = ng;
+    if (v0.normal.w > 0.0f) {
+        float3 n = (1.0f - h.b1 - h.b2) * v0.normal.xyz + h.b1 * v1.normal.xyz + h.b2 * v2.normal.xyz;
+        float len2 = dot(n, n);
+        if (len2 > 0.0f) ns = n * rsqrt(len2);
+        if (dot(ng, ns) < 0.0f) ng = -ng;
+    }
+    *ns_out = ns;
+    return ng;
+}
+
 // Position, normals and uv of hit `h` (triangle in BVH order).
 static inline SurfaceHit surface_from_hit(__global const Triangle* tris, __global const TriangleInfo* infos,
                                    __global const Vertex* verts, Hit h, const Ray* ray) {
@@ -32,16 +52,7 @@ static inline SurfaceHit surface_from_hit(__global const Triangle* tris, __globa
     s.p = b0 * p0 + h.b1 * p1 + h.b2 * p2;
     s.material = info.material;
 
-    float3 n = cross(p0 - p2, p1 - p2);
-    s.ng = normalize(n);
-    if (v0.normal.w > 0.0f) {
-        float3 ns = b0 * v0.normal.xyz + h.b1 * v1.normal.xyz + h.b2 * v2.normal.xyz;
-        float len2 = dot(ns, ns);
-        s.ns = len2 > 0.0f ? ns * rsqrt(len2) : s.ng;
-        if (dot(s.ng, s.ns) < 0.0f) s.ng = -s.ng;
-    } else {
-        s.ns = s.ng;
-    }
+    s.ng = surface_normals(tris, infos, verts, h, &s.ns);
 
     // pbrt's default when a mesh has no uv: (0,0), (1,0), (1,1) on every triangle.
     float2 uv0 = v0.uv.z > 0.0f ? v0.uv.xy : (float2)(0.0f, 0.0f);

@@ -1,13 +1,13 @@
-// Unidirectional path tracer: next-event estimation at every non-delta vertex (one light, by its
-// select_pdf), BSDF sampling to continue, MIS (power heuristic) between the two
-// wherever both can reach a light (infinite and area lights), Russian roulette. maxdepth counts
-// scattering events as in pbrt-v4. params->mis_mode can switch either technique off (tests,
-// charts).
+// Unidirectional volumetric path tracer: next-event estimation at every non-delta vertex (one
+// light, by its select_pdf), BSDF or phase sampling to continue, MIS (power heuristic) between
+// the two wherever both can reach a light (infinite and area lights), Russian roulette. In media
+// (integrator/media.cl) delta tracking finds the collisions and equi-angular sampling adds its
+// own estimate of the light along each segment. maxdepth counts scattering events, surface and
+// medium, as in pbrt-v4. params->mis_mode can switch either technique off (tests, charts).
 #ifndef KETTLE_INTEGRATOR_PATH_CL
 #define KETTLE_INTEGRATOR_PATH_CL
 
 #include "shared/types.h"
-#include "shared/scene_buffers.h"
 #include "common/math.cl"
 #include "common/rng.cl"
 #include "accel/bvh.cl"
@@ -17,57 +17,8 @@
 #include "light/lights.cl"
 #include "texture/texture.cl"
 #include "glints/footprint.cl"
-
-// Vertices an interface material may add to a path beyond max_depth (they do not scatter, so
-// they do not count as depth; the cap keeps a ray between stacked interfaces from looping).
-#define PATH_MAX_PASS_THROUGH 64u
-
-// The scene as the integrator sees it: the params, the buffers of shared/scene_buffers.h that
-// are not lights, and the lights gathered into a LightSet.
-typedef struct {
-    __global const RenderParams* params;
-#define KETTLE_SCENE_VIEW_FIELD(type, name, arrays, group) KETTLE_SCENE_IN_VIEW_##group(__global const type* name;)
-    KETTLE_SCENE_BUFFERS(KETTLE_SCENE_VIEW_FIELD)  // nodes, tris, infos, ..., textures, texels
-#undef KETTLE_SCENE_VIEW_FIELD
-    LightSet lights;
-    GlintBuffers glints;  // the GLINTS group again, as the BSDFs take it
-} SceneView;
-
-// The LIGHTS group of shared/scene_buffers.h, by name, and the light parameters of `p`.
-static inline LightSet light_set_make(__global const RenderParams* p KETTLE_SCENE_LIGHT_PARAMS) {
-    LightSet ls;
-    ls.lights = lights;
-    ls.cdf = light_cdf;
-    ls.count = p->light_count;
-    ls.env_index = p->env_light_index;
-    ls.env_constant = p->env_radiance.xyz;
-    ls.env.texels = env_texels;
-    ls.env.dist = env_dist;
-    ls.env.width = p->env_width;
-    ls.env.height = p->env_height;
-    ls.env.mapping = p->env_mapping;
-    for (int i = 0; i < 3; ++i) {
-        ls.env.light_from_world[i] = p->env_light_from_world[i];
-        ls.env.world_from_light[i] = p->env_world_from_light[i];
-    }
-    return ls;
-}
-
-// A kernel's scene parameters (params KETTLE_SCENE_BUFFER_PARAMS) as a SceneView: each field
-// from the parameter of its name.
-static inline SceneView scene_view_make(__global const RenderParams* params KETTLE_SCENE_BUFFER_PARAMS) {
-    SceneView sv;
-    sv.params = params;
-#define KETTLE_SCENE_VIEW_SET(type, name, arrays, group) KETTLE_SCENE_IN_VIEW_##group(sv.name = name;)
-    KETTLE_SCENE_BUFFERS(KETTLE_SCENE_VIEW_SET)
-#undef KETTLE_SCENE_VIEW_SET
-    sv.lights = light_set_make(params KETTLE_SCENE_LIGHT_ARGS);
-    sv.glints.maps = glint_maps;
-    sv.glints.normals = glint_normals;
-    sv.glints.jacobians = glint_jacobians;
-    sv.glints.bounds = glint_bounds;
-    return sv;
-}
+#include "integrator/scene_view.cl"
+#include "integrator/media.cl"
 
 // MIS weight of a light reached by BSDF sampling (pdfs in solid angle, light's with selection).
 static inline float path_bsdf_hit_weight(uint mis_mode, bool prev_delta, float bsdf_pdf, float light_pdf) {
@@ -76,24 +27,17 @@ static inline float path_bsdf_hit_weight(uint mis_mode, bool prev_delta, float b
     return power_heuristic(bsdf_pdf, light_pdf);
 }
 
-// Shadow rays pass through interface surfaces (media boundaries that do not scatter). Any hit
-// first; only when that hit is an interface, step through the hits nearest first (at most
-// PATH_MAX_PASS_THROUGH of them) to see whether anything opaque lies before the light.
-static inline bool scene_occluded(const SceneView* sc, float3 o, float3 d, float dist, uint* rays) {
-    float tmax = isfinite(dist) ? dist * (1.0f - 1e-4f) : INFINITY;
-    *rays += 1u;
-    Hit h = bvh_traverse(sc->nodes, sc->tris, o, d, 0.0f, tmax, true);
-    if (h.prim == ~0u) return false;
-    if (sc->materials[sc->infos[h.prim].material].type != MATERIAL_INTERFACE) return true;
-    float tmin = 0.0f;
-    for (uint k = 0; k < PATH_MAX_PASS_THROUGH; ++k) {
-        *rays += 1u;
-        h = bvh_traverse(sc->nodes, sc->tris, o, d, tmin, tmax, false);
-        if (h.prim == ~0u) return false;
-        if (sc->materials[sc->infos[h.prim].material].type != MATERIAL_INTERFACE) return true;
-        tmin = h.t * (1.0f + 1e-5f) + 1e-6f;  // past this interface
+// Russian roulette (pbrt-v4 rule): from the second scattering event on, survive with max(beta)
+// (times eta_scale). false: the path ends (also when beta is zero).
+static inline bool path_russian_roulette(Rng* rng, float3* beta, float eta_scale, uint depth) {
+    float rr_beta = max_component(*beta) * eta_scale;
+    if (!(max_component(*beta) > 0.0f)) return false;
+    if (rr_beta < 1.0f && depth > 1) {
+        float q = fmax(0.0f, 1.0f - rr_beta);
+        if (rng_next(rng) < q) return false;
+        *beta /= 1.0f - q;
     }
-    return true;  // a stack of interfaces too deep to follow: call it blocked
+    return true;
 }
 
 // *rays counts every ray traced (closest hit and shadow), for the rays/s figure.
@@ -108,16 +52,80 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
     float3 prev_p = ray.o;
     const LightSet* lset = &sc->lights;
     uint depth = 0;  // scattering events so far
+    uint medium = prm->medium_count > 0u ? prm->camera_medium : MEDIUM_NONE;  // the ray's medium
+    // The previous vertex as a medium collision (else a surface): its segment, t and p_dist, for
+    // the MIS weight of a light the phase-sampled ray hits.
+    bool prev_medium = false;
+    MediumSegment prev_seg;
+    float prev_t = 0.0f, prev_p_dist = 0.0f;
 
     // `vertex` keys the random numbers; it advances at every hit, scattering or not.
     for (uint vertex = 0; vertex < prm->max_depth + PATH_MAX_PASS_THROUGH + 1u; ++vertex) {
         rng_start_bounce(rng, vertex);
         Hit h = bvh_traverse(sc->nodes, sc->tris, ray.o, ray.d, 0.0f, INFINITY, false);
         *rays += 1u;
+        float t_hit = h.prim == ~0u ? INFINITY : h.t;
+
+        if (medium != MEDIUM_NONE) {
+            // The segment to the hit (or to infinity) lies in `medium`: light scattered along it
+            // by equi-angular sampling, then delta tracking for a collision to continue from.
+            Medium med = sc->media[medium];
+            MediumSegment seg;
+            seg.o = ray.o;
+            seg.d = ray.d;
+            seg.medium = medium;
+            rng->dim = RNG_CAMERA_DIMS + vertex * RNG_DIMS_PER_BOUNCE + 9u;  // past the vertex's own
+            if (medium_clip(&med, ray.o, ray.d, t_hit, &seg.a, &seg.b)) {
+                if (depth < prm->max_depth && prm->media_sampling != MEDIA_SAMPLING_DELTA) {
+                    Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
+                    Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
+                    L += beta * media_equiangular_nee(sc, &med, &seg, rng, &camera_rng, &shadow_rng, rays);
+                }
+                Rng track_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_TRACK);
+                MediumEvent ev = medium_sample_distance(sc->medium_density, &med, ray.o, ray.d, t_hit, &track_rng);
+                beta *= ev.weight;
+                if (!(max_component(beta) > 0.0f)) break;
+                rng_start_bounce(rng, vertex);
+                if (ev.scattered) {
+                    if (depth == prm->max_depth) break;
+                    ++depth;
+                    float p_dist = medium_distance_pdf(sc->medium_density, &med, ray.o, ray.d, ev.t);
+                    float u_select = rng_next(rng);
+                    float2 u_light_a = rng_next2(rng);
+                    float2 u_light_b = rng_next2(rng);
+                    Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_SHADOW);
+                    L += beta * media_collision_nee(sc, &med, &seg, ev.t, p_dist, u_select,
+                                                    (float4)(u_light_a, u_light_b), &shadow_rng, rays);
+                    float3 x = ray.o + ev.t * ray.d;
+                    float3 wi;
+                    rng_next(rng);  // the surface's lobe dimension: keeps the direction's dimensions
+                    float phase_pdf = phase_sample(-ray.d, med.g, rng_next2(rng), &wi);
+                    // phase_sample's weight is 1 (its pdf is the phase function itself).
+                    prev_delta = false;
+                    prev_pdf = phase_pdf;
+                    prev_p = x;
+                    prev_medium = true;
+                    prev_seg = seg;
+                    prev_t = ev.t;
+                    prev_p_dist = p_dist;
+                    if (!path_russian_roulette(rng, &beta, eta_scale, depth)) break;
+                    ray.o = x;
+                    ray.d = wi;
+                    ray.has_differentials = false;
+                    ray.cone_width += ray.cone_spread * ev.t;
+                    continue;
+                }
+            }
+            rng_start_bounce(rng, vertex);
+        }
+
         if (h.prim == ~0u) {
             if (lset->env_index != ~0u) {
-                float light_pdf = lset->lights[lset->env_index].select_pdf * light_env_pdf(lset, ray.d);
-                float w = path_bsdf_hit_weight(prm->mis_mode, prev_delta, prev_pdf, light_pdf);
+                __global const Light* env = &lset->lights[lset->env_index];
+                float light_pdf = env->select_pdf * light_env_pdf(lset, ray.d);
+                float w = prev_medium ? media_phase_hit_weight(prm, env, &prev_seg, prev_t, prev_p_dist, prev_pdf,
+                                                               light_pdf, ray.o + ray.d)
+                                      : path_bsdf_hit_weight(prm->mis_mode, prev_delta, prev_pdf, light_pdf);
                 if (w > 0.0f) L += beta * light_env_radiance(lset, ray.d) * w;
             }
             break;
@@ -130,10 +138,14 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
             float3 Le = light_triangle_emitted(l, ray.d);
             if (max_component(Le) > 0.0f) {
                 float light_pdf = l->select_pdf * light_triangle_pdf(l, prev_p, sh.p);
-                float w = path_bsdf_hit_weight(prm->mis_mode, prev_delta, prev_pdf, light_pdf);
+                float w = prev_medium ? media_phase_hit_weight(prm, l, &prev_seg, prev_t, prev_p_dist, prev_pdf,
+                                                               light_pdf, sh.p)
+                                      : path_bsdf_hit_weight(prm->mis_mode, prev_delta, prev_pdf, light_pdf);
                 L += beta * Le * w;
             }
         }
+        // The geometric normal as the mesh has it (outside), before it is turned toward wo.
+        float3 ng_outside = sh.ng;
 
         Material mat = sc->materials[sh.material];
         const Material* m = &mat;
@@ -142,6 +154,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
             ray.o = surface_offset_origin(sh.p, sh.ng, ray.d);
             ray.has_differentials = false;
             ray.cone_width += ray.cone_spread * h.t;
+            if (prm->medium_count > 0u) medium = medium_toward(sc->tri_medium[h.prim], medium, ray.d, ng_outside);
             continue;
         }
         if (depth == prm->max_depth) break;
@@ -199,10 +212,15 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                         shadow_dist = length(to);
                         shadow_dir = to / shadow_dist;
                     }
-                    if (!scene_occluded(sc, o, shadow_dir, shadow_dist, rays)) {
+                    uint shadow_medium = prm->medium_count > 0u
+                                             ? medium_toward(sc->tri_medium[h.prim], medium, ls.wi, ng_outside)
+                                             : MEDIUM_NONE;
+                    Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_SHADOW);
+                    float3 T = scene_transmittance(sc, o, shadow_dir, shadow_dist, shadow_medium, &shadow_rng, rays);
+                    if (max_component(T) > 0.0f) {
                         float pdf = light->select_pdf * ls.pdf;
                         float w = (ls.is_delta || prm->mis_mode == MIS_LIGHT_ONLY) ? 1.0f : power_heuristic(pdf, bsdf_pdf);
-                        L += beta * f * fabs(wi.z) * ls.radiance * (w / pdf);
+                        L += beta * T * f * fabs(wi.z) * ls.radiance * (w / pdf);
                     }
                 }
             }
@@ -220,16 +238,9 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         prev_delta = bs.is_delta;
         prev_pdf = bs.pdf;
         prev_p = sh.p;
-
-        // Russian roulette (pbrt-v4 rule): from the second scattering event on, survive with
-        // max(beta) (times eta_scale).
-        float rr_beta = max_component(beta) * eta_scale;
-        if (!(max_component(beta) > 0.0f)) break;
-        if (rr_beta < 1.0f && depth > 1) {
-            float q = fmax(0.0f, 1.0f - rr_beta);
-            if (rng_next(rng) < q) break;
-            beta /= 1.0f - q;
-        }
+        prev_medium = false;
+        if (!path_russian_roulette(rng, &beta, eta_scale, depth)) break;
+        if (prm->medium_count > 0u) medium = medium_toward(sc->tri_medium[h.prim], medium, wi_world, ng_outside);
 
         ray.o = surface_offset_origin(sh.p, sh.ng, wi_world);
         ray.d = wi_world;

@@ -82,6 +82,13 @@ static inline float light_triangle_pdf(__global const Light* l, float3 p, float3
     return cos_l > 0.0f ? d2 / (cos_l * l->area) : 0.0f;
 }
 
+// A point on the triangle, uniform over its area (square-root parameterisation); pdf 1 / area.
+static inline float3 light_triangle_point(__global const Light* l, float2 u) {
+    float su = sqrt(u.x);
+    float b0 = 1.0f - su, b1 = u.y * su;
+    return b0 * l->position.xyz + b1 * l->p1.xyz + (1.0f - b0 - b1) * l->p2.xyz;
+}
+
 // --- Sampling any light -------------------------------------------------------------------------
 
 // u: four uniform numbers (the environment uses all four, the others u.xy).
@@ -117,10 +124,8 @@ static inline bool light_sample(const LightSet* ls, __global const Light* l, flo
         s->radiance = env_sample(&ls->env, u, &s->wi, &s->pdf) + ls->env_constant;
         return s->pdf > 0.0f;
     }
-    // Triangle: uniform over its area (square-root parameterisation), converted to solid angle.
-    float su = sqrt(u.x);
-    float b0 = 1.0f - su, b1 = u.y * su;
-    float3 y = b0 * l->position.xyz + b1 * l->p1.xyz + (1.0f - b0 - b1) * l->p2.xyz;
+    // Triangle: uniform over its area, converted to solid angle.
+    float3 y = light_triangle_point(l, u.xy);
     float3 to = y - p;
     float d2 = dot(to, to);
     if (!(d2 > 0.0f)) return false;

@@ -16,6 +16,9 @@
     OFFSET(GlintMap, level_width) OFFSET(GlintMap, level_height)                                 \
     SIZE(Light) OFFSET(Light, emission) OFFSET(Light, p1) OFFSET(Light, p2) OFFSET(Light, type)  \
     OFFSET(Light, select_pdf) OFFSET(Light, area)                                                \
+    SIZE(Medium) OFFSET(Medium, sigma_s) OFFSET(Medium, grid_from_world) OFFSET(Medium, grid_lo)  \
+    OFFSET(Medium, grid_hi) OFFSET(Medium, type) OFFSET(Medium, g) OFFSET(Medium, majorant)      \
+    OFFSET(Medium, density_offset) OFFSET(Medium, nz)                                           \
     SIZE(TextureInfo) OFFSET(TextureInfo, width) OFFSET(TextureInfo, uscale)                     \
     OFFSET(TextureInfo, vdelta)                                                                  \
     SIZE(RenderParams) OFFSET(RenderParams, camera_right) OFFSET(RenderParams, env_radiance)     \
@@ -29,6 +32,8 @@
     OFFSET(RenderParams, filter_cdf_x) OFFSET(RenderParams, filter_cdf_y)                        \
     OFFSET(RenderParams, filter_integral_x) OFFSET(RenderParams, filter_integral_y)              \
     OFFSET(RenderParams, glint_footprint_scale) OFFSET(RenderParams, glint_footprint_mode)       \
+    OFFSET(RenderParams, camera_medium) OFFSET(RenderParams, medium_count)                       \
+    OFFSET(RenderParams, media_sampling)                                                         \
     SIZE(RayRecord) OFFSET(RayRecord, direction)                                                 \
     SIZE(HitRecord) OFFSET(HitRecord, prim) OFFSET(HitRecord, b2)
 

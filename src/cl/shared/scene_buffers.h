@@ -8,7 +8,7 @@
 //   type    element type, as OpenCL C spells it (the host checks SceneArrays' vector holds it)
 //   name    the kernel parameter, SceneView field and host SceneBuffers member
 //   arrays  the SceneArrays member the host uploads (src/host/render/scene_arrays.h)
-//   group   GEOMETRY, MATERIALS, TEXTURES, GLINTS: a SceneView field; LIGHTS: goes into the SceneView's
+//   group   GEOMETRY, MATERIALS, TEXTURES, GLINTS, MEDIA: a SceneView field; LIGHTS: goes into the SceneView's
 //           LightSet through light_set_make instead. The host's memory report sums by group.
 #ifndef KETTLE_SHARED_SCENE_BUFFERS_H
 #define KETTLE_SHARED_SCENE_BUFFERS_H
@@ -31,7 +31,10 @@
     X(GlintMap, glint_maps, glints.maps, GLINTS)                                            \
     X(float2, glint_normals, glints.normals, GLINTS)                                        \
     X(float4, glint_jacobians, glints.jacobians, GLINTS)                                    \
-    X(float4, glint_bounds, glints.bounds, GLINTS)
+    X(float4, glint_bounds, glints.bounds, GLINTS)                                          \
+    X(uint, tri_medium, triangleMedium, GEOMETRY) /* BVH order: MEDIUM_PACK(inside, outside) */ \
+    X(Medium, media, media, MEDIA)                                                          \
+    X(float, medium_density, mediumDensity, MEDIA)
 
 // KETTLE_SCENE_IN_VIEW_<group>(...): its arguments for the groups kept as SceneView fields,
 // nothing for the others; KETTLE_SCENE_IN_LIGHTS_<group>(...) the other way round.
@@ -39,11 +42,13 @@
 #define KETTLE_SCENE_IN_VIEW_MATERIALS(...) __VA_ARGS__
 #define KETTLE_SCENE_IN_VIEW_TEXTURES(...) __VA_ARGS__
 #define KETTLE_SCENE_IN_VIEW_GLINTS(...) __VA_ARGS__
+#define KETTLE_SCENE_IN_VIEW_MEDIA(...) __VA_ARGS__
 #define KETTLE_SCENE_IN_VIEW_LIGHTS(...)
 #define KETTLE_SCENE_IN_LIGHTS_GEOMETRY(...)
 #define KETTLE_SCENE_IN_LIGHTS_MATERIALS(...)
 #define KETTLE_SCENE_IN_LIGHTS_TEXTURES(...)
 #define KETTLE_SCENE_IN_LIGHTS_GLINTS(...)
+#define KETTLE_SCENE_IN_LIGHTS_MEDIA(...)
 #define KETTLE_SCENE_IN_LIGHTS_LIGHTS(...) __VA_ARGS__
 
 #ifdef KETTLE_DEVICE

@@ -101,6 +101,31 @@ typedef struct {
     uint level_height[GLINT_MAX_LEVELS];
 } GlintMap;
 
+// A participating medium (media/): sigma_t(x) = density(x) (sigma_a + sigma_s), per unit
+// length in world space. Homogeneous: density 1 everywhere. Grid: density trilinear between
+// samples at integer grid coordinates (i, j, k), 0 beyond them; a ray sees it only inside the box
+// [grid_lo, grid_hi] of grid coordinates. Triangles name the media on their two sides in
+// tri_medium (MEDIUM_PACK).
+#define MEDIUM_HOMOGENEOUS 0u
+#define MEDIUM_GRID 1u
+#define MEDIUM_NONE 0xffffu  // vacuum
+// tri_medium: the medium behind the geometric normal (inside) in the low 16 bits, the one it
+// points into (outside) in the high 16 bits.
+#define MEDIUM_PACK(inside, outside) ((uint)(inside) | ((uint)(outside) << 16))
+typedef struct {
+    float4 sigma_a;   // rgb, the scene's scale applied
+    float4 sigma_s;
+    float4 grid_from_world[3];  // grid: rows of the affine map from world to grid coordinates
+    float4 grid_lo;   // grid: xyz the box, in grid coordinates
+    float4 grid_hi;
+    uint type;        // MEDIUM_*
+    float g;          // Henyey-Greenstein asymmetry
+    float majorant;   // an upper bound of max(sigma_t) over the medium (delta tracking)
+    uint density_offset;  // grid: first sample in medium_density
+    uint nx, ny, nz;  // grid: samples per axis, x fastest
+    uint pad0;
+} Medium;
+
 #define LIGHT_POINT 0u
 #define LIGHT_DISTANT 1u
 #define LIGHT_INFINITE 2u   // constant radiance, plus the environment image when there is one
@@ -182,7 +207,15 @@ typedef struct {
     float glint_footprint_scale;  // footprint covariance per pixel-differential outer product
                                   // (1 / (12 spp): a sub-pixel box's variance, glints/footprint.cl)
     uint glint_footprint_mode;    // GLINT_FOOTPRINT_*
+    uint camera_medium;           // the medium the camera sits in, or MEDIUM_NONE
+    uint medium_count;            // 0: no media (the integrator skips every medium step)
+    uint media_sampling;          // MEDIA_SAMPLING_*: which techniques reach lights from media
+    uint pad_media;
 } RenderParams;
+
+#define MEDIA_SAMPLING_DELTA 0u        // distance sampling (delta tracking) only: pbrt-v4, Mitsuba 3
+#define MEDIA_SAMPLING_EQUIANGULAR 1u  // equi-angular for point and area lights (distance for the others)
+#define MEDIA_SAMPLING_MIS 2u          // both, power heuristic (the default)
 
 #define GLINT_FOOTPRINT_FULL 0u  // covariance from both differentials
 #define GLINT_FOOTPRINT_AXES 1u  // the seed's two-axis approximation

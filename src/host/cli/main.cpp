@@ -61,6 +61,7 @@ struct RenderArgs {
     float exposure = 0.0f;
     std::string glintFootprint = "full";
     int glintFootprintSpp = 0;
+    std::string mediaSampling = "mis";
 };
 
 int runRender(const RenderArgs& args) {
@@ -76,9 +77,9 @@ int runRender(const RenderArgs& args) {
     }
     kettle::checkOutputPath(out);
     kettle::ocl::DeviceInfo dev = kettle::ocl::selectDevice(args.device);
-    std::fprintf(stderr, "kettle: rendering %s: %dx%d, %d spp, maxdepth %d, %zu triangles, %zu lights\n",
+    std::fprintf(stderr, "kettle: rendering %s: %dx%d, %d spp, maxdepth %d, %zu triangles, %zu lights, %zu media\n",
                  args.scene.c_str(), scene.film.xResolution, scene.film.yResolution, spp,
-                 scene.integrator.maxDepth, scene.triangleCount(), scene.lights.size());
+                 scene.integrator.maxDepth, scene.triangleCount(), scene.lights.size(), scene.media.size());
     std::fprintf(stderr, "kettle: device [%d] %s / %s\n", dev.index, dev.platformName.c_str(), dev.deviceName.c_str());
 
     kettle::FilmState resumed;
@@ -106,6 +107,9 @@ int runRender(const RenderArgs& args) {
     opt.misMode = args.misMode == "light" ? MIS_LIGHT_ONLY : args.misMode == "bsdf" ? MIS_BSDF_ONLY : MIS_BOTH;
     opt.glintFootprintMode = args.glintFootprint == "axes" ? GLINT_FOOTPRINT_AXES : GLINT_FOOTPRINT_FULL;
     opt.glintFootprintSpp = args.glintFootprintSpp;
+    opt.mediaSampling = args.mediaSampling == "delta"         ? MEDIA_SAMPLING_DELTA
+                        : args.mediaSampling == "equiangular" ? MEDIA_SAMPLING_EQUIANGULAR
+                                                              : MEDIA_SAMPLING_MIS;
     opt.checkpointSeconds = args.checkpointSeconds;
     opt.onCheckpoint = [&](const kettle::FilmState& film) {
         kettle::writeCheckpoint(checkpoint, film);
@@ -216,6 +220,11 @@ int main(int argc, char** argv) {
         ->check(CLI::ExistingFile);
     render->add_option("--light-sampling", r.misMode, "How paths reach lights: mis (default), light (NEE only), bsdf (BSDF sampling only)")
         ->check(CLI::IsMember({"mis", "light", "bsdf"}));
+    render->add_option("--media-sampling", r.mediaSampling,
+                       "How media reach the lights: mis (default: equi-angular, distance and phase sampling, power "
+                       "heuristic), equiangular (equi-angular for point and area lights), delta (distance sampling by "
+                       "delta tracking only, as pbrt-v4 and Mitsuba 3)")
+        ->check(CLI::IsMember({"mis", "equiangular", "delta"}));
     render->add_option("--tonemap", r.toneCurve, "PNG only: clamp (default, as pbrt), reinhard, aces")
         ->check(CLI::IsMember({"clamp", "reinhard", "aces"}));
     render->add_option("--exposure", r.exposure, "PNG only: scale by 2^EV before the tone map");

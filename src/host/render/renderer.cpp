@@ -68,7 +68,7 @@ void checkDeviceLimits(const ocl::DeviceInfo& dev, const Scene& scene, const Sce
     if (total > dev.globalMemory)
         throw std::runtime_error("the scene needs " + mib(total) + " of device memory (geometry and BVH " + mib(b.GEOMETRY) +
                                  ", materials " + mib(b.MATERIALS) + ", lights and environment " + mib(b.LIGHTS) +
-                                 ", textures " + mib(b.TEXTURES) + ", glint elements " + mib(b.GLINTS) + ", film " +
+                                 ", textures " + mib(b.TEXTURES) + ", glint elements " + mib(b.GLINTS) + ", media " + mib(b.MEDIA) + ", film " +
                                  mib(film) + "); " + dev.deviceName +
                                  " has " + mib(dev.globalMemory));
 }
@@ -158,6 +158,9 @@ dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays
     // a resumed or longer render keeps the footprints, and its images, of the shorter one).
     p.glint_footprint_scale = 1.0f / (12.0f * (float)std::max(1, scene.sampler.pixelSamples));
     p.glint_footprint_mode = GLINT_FOOTPRINT_FULL;
+    p.medium_count = (uint32_t)arrays.media.size();
+    p.camera_medium = arrays.cameraMedium;
+    p.media_sampling = MEDIA_SAMPLING_MIS;
 
     const SceneFilter& f = scene.filter;
     p.filter_type = f.type == SceneFilter::Type::Box ? FILTER_BOX : FILTER_GAUSSIAN;
@@ -208,6 +211,7 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
     dev::RenderParams params = makeRenderParams(scene_, arrays_);
     params.seed = options.seed;
     params.mis_mode = options.misMode;
+    params.media_sampling = options.mediaSampling;
     params.glint_footprint_mode = options.glintFootprintMode;
     if (options.glintFootprintSpp > 0) params.glint_footprint_scale = 1.0f / (12.0f * (float)options.glintFootprintSpp);
     const size_t pixels = (size_t)params.width * params.height;

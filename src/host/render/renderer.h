@@ -49,6 +49,7 @@ struct RenderOptions {
     int spp = 16;
     uint32_t seed = 0;
     uint32_t misMode = MIS_BOTH;  // MIS_LIGHT_ONLY / MIS_BSDF_ONLY: one technique only (tests, charts)
+    uint32_t mediaSampling = MEDIA_SAMPLING_MIS;  // MEDIA_SAMPLING_*: how media reach the lights
     uint32_t glintFootprintMode = GLINT_FOOTPRINT_FULL;
     int glintFootprintSpp = 0;  // > 0: glint footprints are 1/N of a pixel; 0: the Sampler's pixelsamples
     // 0: enough samples per launch for about 2^18 camera samples (small images would otherwise
@@ -91,8 +92,8 @@ struct SceneBuffers {
 
 // Device memory of the scene buffers by their group in KETTLE_SCENE_BUFFERS.
 struct SceneBufferBytes {
-    size_t GEOMETRY = 0, MATERIALS = 0, LIGHTS = 0, TEXTURES = 0, GLINTS = 0;
-    size_t total() const { return GEOMETRY + MATERIALS + LIGHTS + TEXTURES + GLINTS; }
+    size_t GEOMETRY = 0, MATERIALS = 0, LIGHTS = 0, TEXTURES = 0, GLINTS = 0, MEDIA = 0;
+    size_t total() const { return GEOMETRY + MATERIALS + LIGHTS + TEXTURES + GLINTS + MEDIA; }
 };
 SceneBufferBytes sceneBufferBytes(const SceneArrays& arrays);
 

@@ -210,12 +210,56 @@ dev::Material deviceMaterial(SceneArrays& out, const Scene& scene, const SceneMa
     return d;
 }
 
+// The media (when the integrator renders them) and every triangle's MediumInterface, in BVH
+// order. Delta tracking needs a majorant: the largest sigma_t channel times the largest density.
+void buildMedia(SceneArrays& out, const Scene& scene, const std::vector<uint32_t>& triangleMedium) {
+    const bool render = scene.integrator.volumetric && !scene.media.empty();
+    out.triangleMedium.assign(out.order.size(), MEDIUM_PACK(MEDIUM_NONE, MEDIUM_NONE));
+    if (!render) return;
+    if (scene.media.size() >= MEDIUM_NONE) throw SceneError(scene.media.back().loc, "too many media (at most 65534)");
+    for (size_t i = 0; i < out.order.size() && out.order[i] < triangleMedium.size(); ++i)
+        out.triangleMedium[i] = triangleMedium[out.order[i]];
+    for (const SceneMedium& m : scene.media) {
+        dev::Medium d{};
+        d.sigma_a = f4(m.sigmaA);
+        d.sigma_s = f4(m.sigmaS);
+        d.g = m.g;
+        glm::vec3 sigmaT = m.sigmaA + m.sigmaS;
+        float maxSigmaT = std::max(sigmaT.x, std::max(sigmaT.y, sigmaT.z));
+        if (m.type == SceneMedium::Type::Homogeneous) {
+            d.type = MEDIUM_HOMOGENEOUS;
+            d.majorant = maxSigmaT;
+        } else {
+            d.type = MEDIUM_GRID;
+            float maxDensity = 0.0f;
+            for (float v : m.density) maxDensity = std::max(maxDensity, v);
+            // Rounded up: a majorant below a true sigma_t would bias the tracking.
+            d.majorant = std::nextafter(maxSigmaT * maxDensity, INFINITY);
+            d.density_offset = (uint32_t)out.mediumDensity.size();
+            if (out.mediumDensity.size() + m.density.size() > UINT32_MAX)
+                throw SceneError(m.loc, "the media's grids hold more than 2^32 samples together");
+            out.mediumDensity.insert(out.mediumDensity.end(), m.density.begin(), m.density.end());
+            d.nx = (uint32_t)m.nx;
+            d.ny = (uint32_t)m.ny;
+            d.nz = (uint32_t)m.nz;
+            for (int r = 0; r < 3; ++r)  // glm: [c][r]
+                d.grid_from_world[r] = {m.gridFromWorld[0][r], m.gridFromWorld[1][r], m.gridFromWorld[2][r],
+                                        m.gridFromWorld[3][r]};
+            d.grid_lo = f4(m.gridLo);
+            d.grid_hi = f4(m.gridHi);
+        }
+        out.media.push_back(d);
+    }
+    out.cameraMedium = scene.cameraMedium >= 0 ? (uint32_t)scene.cameraMedium : MEDIUM_NONE;
+}
+
 }  // namespace
 
 SceneArrays flattenScene(const Scene& scene, const BvhBuildOptions& options) {
     SceneArrays out;
     std::vector<glm::vec3> positions;
     std::vector<dev::TriangleInfo> infos;
+    std::vector<uint32_t> triangleMedium;  // input order
     for (const SceneMesh& mesh : scene.meshes) {
         uint32_t base = (uint32_t)out.vertices.size();
         bool hasN = !mesh.normals.empty(), hasUV = !mesh.uvs.empty();
@@ -231,6 +275,8 @@ SceneArrays flattenScene(const Scene& scene, const BvhBuildOptions& options) {
             positions.push_back(mesh.positions[i1]);
             positions.push_back(mesh.positions[i2]);
             infos.push_back({base + i0, base + i1, base + i2, (uint32_t)mesh.material});
+            triangleMedium.push_back(MEDIUM_PACK(mesh.mediumInside >= 0 ? mesh.mediumInside : MEDIUM_NONE,
+                                                 mesh.mediumOutside >= 0 ? mesh.mediumOutside : MEDIUM_NONE));
         }
     }
     out.sceneTriangles = infos.size();
@@ -250,6 +296,7 @@ SceneArrays flattenScene(const Scene& scene, const BvhBuildOptions& options) {
         out.materials.push_back(dev::Material{{0.5f, 0.5f, 0.5f, 0}, {}, {}, 0, 0, MATERIAL_DIFFUSE, -1, -1, -1, 0, 0});
 
     buildLights(out, scene, positions);
+    buildMedia(out, scene, triangleMedium);
     return out;
 }
 

@@ -32,6 +32,10 @@ struct SceneArrays {
     std::vector<dev::TextureInfo> textures;
     std::vector<dev::float4> texels;         // all textures' texels (normal maps: unit normals)
     glints::GlintArrays glints;              // the glint materials' elements and pyramids
+    std::vector<uint32_t> triangleMedium;    // BVH order: MEDIUM_PACK(inside, outside)
+    std::vector<dev::Medium> media;          // empty unless the integrator renders media
+    std::vector<float> mediumDensity;        // the grid media's samples, concatenated
+    uint32_t cameraMedium = MEDIUM_NONE;
     float sceneRadius = 1.0f;                // bounding sphere of the geometry (light power)
     int bvhDepth = 0;
     double bvhSeconds = 0.0;

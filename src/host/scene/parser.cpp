@@ -26,6 +26,7 @@
 
 #include "scene/file_io.h"
 #include "scene/image.h"
+#include "scene/media.h"
 #include "scene/normal_map.h"
 #include "scene/params.h"
 #include "scene/ply.h"
@@ -126,6 +127,7 @@ struct GraphicsState {
     glm::vec3 areaEmission{0.0f};  // AreaLightSource "diffuse": L * scale for the shapes to come
     bool areaTwoSided = false;
     bool reverseOrientation = false;  // ReverseOrientation toggles it
+    int mediumInside = -1, mediumOutside = -1;  // MediumInterface: Scene::media indices, -1 = vacuum
 };
 
 class Parser {
@@ -185,10 +187,12 @@ private:
             {"AreaLightSource", Block::World, &Parser::areaLightSource},
             {"ReverseOrientation", Block::World, &Parser::reverseOrientation},
             {"Texture", Block::World, &Parser::texture},
+            {"MakeNamedMedium", Block::Any, &Parser::makeNamedMedium},
+            {"MediumInterface", Block::Any, &Parser::mediumInterface},
         };
         // pbrt-v4 directives we do not read (yet): refused by name, not as unknown words.
         static const char* const kUnsupported[] = {
-            "MakeNamedMedium", "MediumInterface", "ObjectBegin", "ObjectEnd", "ObjectInstance",
+            "ObjectBegin", "ObjectEnd", "ObjectInstance",
             "CoordinateSystem", "CoordSysTransform", "TransformBegin", "TransformEnd", "ColorSpace",
             "Option", "Attribute", "TransformTimes", "ActiveTransform", "Accelerator", "Import",
         };
@@ -289,6 +293,7 @@ private:
             fail(t, "the camera transform is singular or not finite");
         cam.cameraFromWorld = gs_.ctm;
         scene_.camera = cam;
+        scene_.cameraMedium = gs_.mediumOutside;  // pbrt-v4: the camera sits in the outside medium
     }
 
     void film(const Token& t) {
@@ -346,6 +351,8 @@ private:
                      {"ambientocclusion", "aov", "bdpt", "lightpath", "mlt", "randomwalk", "simplepath",
                       "simplevolpath", "sppm", "function"});
         SceneIntegrator in;
+        in.volumetric = type.text == "volpath";
+        integratorLoc_ = type.loc();
         in.maxDepth = ps.getInt("maxdepth", 5);
         if (in.maxDepth < 0) ps.fail("maxdepth", describeOf(ps, "maxdepth") + " must be >= 0");
         ps.checkAllUsed();
@@ -479,6 +486,9 @@ private:
     void finish() {
         if (!attributeStack_.empty())
             failAt(attributeStack_.back().second, "AttributeBegin has no matching AttributeEnd");
+        if (!scene_.integrator.volumetric && !scene_.media.empty())
+            scene_.warnings.push_back(integratorLoc_.str() + ": Integrator \"path\" ignores the scene's media "
+                                      "(as pbrt-v4's does); use \"volpath\" to render them");
         // Named materials may be defined after their use (pbrt-v4); resolve those uses now.
         std::vector<int> resolved(namedRefs_.size(), -1);
         for (size_t i = 0; i < namedRefs_.size(); ++i) {
@@ -742,6 +752,39 @@ private:
 
     void reverseOrientation(const Token&) { gs_.reverseOrientation = !gs_.reverseOrientation; }
 
+    // --- Media -----------------------------------------------------------------------------------
+
+    void makeNamedMedium(const Token& t) {
+        Token name = expectString(t, "a medium name");
+        ParamList ps = ParamList::parse(tokens_, "MakeNamedMedium " + inQuotes(name.text));
+        if (name.text.empty()) fail(name, "a medium needs a name (\"\" means no medium)");
+        auto it = namedMedia_.find(name.text);
+        if (it != namedMedia_.end())
+            fail(name, "medium " + inQuotes(name.text) + " is defined twice (first at " +
+                           scene_.media[size_t(it->second)].loc.str() + ")");
+        std::optional<std::string> type = ps.getString("type");
+        if (!type) fail(name, "MakeNamedMedium " + inQuotes(name.text) + " needs a \"string type\" parameter");
+        auto resolver = [this](const std::string& path) { return resolve(path); };
+        scene_.media.push_back(parseMedium(name.text, *type, ps.find("type")->valueLoc(0), ps, gs_.ctm, resolver,
+                                           scene_.warnings));
+        namedMedia_[name.text] = int(scene_.media.size() - 1);
+    }
+
+    // MediumInterface "inside" "outside" (one name: both sides); "" is vacuum.
+    void mediumInterface(const Token& t) {
+        Token inside = expectString(t, "the inside medium's name");
+        Token outside = inside;
+        if (const Token* next = tokens_.peek(); next && next->kind == Token::Kind::String) outside = *tokens_.next();
+        auto lookupMedium = [&](const Token& n) {
+            if (n.text.empty()) return -1;
+            auto it = namedMedia_.find(n.text);
+            if (it == namedMedia_.end()) fail(n, "undefined medium " + inQuotes(n.text) + " (define it with MakeNamedMedium first)");
+            return it->second;
+        };
+        gs_.mediumInside = lookupMedium(inside);
+        gs_.mediumOutside = lookupMedium(outside);
+    }
+
     // --- Shapes ----------------------------------------------------------------------------------
 
     void shape(const Token& t) {
@@ -760,6 +803,8 @@ private:
         mesh.emission = gs_.areaEmission;
         mesh.twoSided = gs_.areaTwoSided;
         mesh.material = gs_.material;
+        mesh.mediumInside = gs_.mediumInside;
+        mesh.mediumOutside = gs_.mediumOutside;
         mesh.loc = t.loc();
         if (gs_.namedRef >= 0) {
             // Either defined since the NamedMaterial, or resolved at the end.
@@ -949,7 +994,9 @@ private:
     std::map<std::string, int> namedMaterials_;
     std::map<std::string, int> normalMaps_;  // resolved path -> index into Scene::normalMaps
     std::map<std::string, SourceLoc> namedMaterialLocs_;
-    std::vector<std::pair<std::string, SourceLoc>> namedRefs_;  // NamedMaterial before definition
+    std::vector<std::pair<std::string, SourceLoc>> namedRefs_;
+    std::map<std::string, int> namedMedia_;
+    SourceLoc integratorLoc_;  // NamedMaterial before definition
     std::vector<std::pair<size_t, int>> pendingMeshes_;         // (mesh, namedRefs_ index)
     std::map<std::string, int> textures_;                       // name -> index into Scene::textures
     struct PendingTexture {

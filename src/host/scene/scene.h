@@ -61,6 +61,7 @@ struct SceneSampler {
 };
 
 struct SceneIntegrator {
+    bool volumetric = true;  // "volpath" (pbrt-v4's default); "path" ignores media, as in pbrt-v4
     int maxDepth = 5;  // scattering events; 1 = direct lighting only, 0 = emission only
 };
 
@@ -107,6 +108,27 @@ struct SceneMaterial {
     SourceLoc loc;                   // the Material / MakeNamedMaterial directive
 };
 
+// A participating medium (pbrt-v4 MakeNamedMedium): sigma_t(x) = density(x) (sigma_a + sigma_s),
+// coefficients per unit length in world space, `scale` already applied. Homogeneous media have
+// density 1 everywhere; grid media read density from a voxel grid (trilinear, 0 outside it).
+struct SceneMedium {
+    enum class Type { Homogeneous, Grid };
+    Type type = Type::Homogeneous;
+    std::string name;
+    glm::vec3 sigmaA{1.0f}, sigmaS{1.0f};  // pbrt-v4 defaults, times scale
+    float g = 0.0f;                         // Henyey-Greenstein asymmetry, in (-1, 1)
+    // Grid: nx * ny * nz densities, x fastest, sample (i, j, k) at grid coordinate (i, j, k);
+    // gridFromWorld maps world points to grid coordinates. Density is trilinear between samples
+    // and 0 beyond them (a virtual ring of zero samples); rays see the medium only inside the
+    // box [gridLo, gridHi] (grid coordinates).
+    int nx = 0, ny = 0, nz = 0;
+    std::vector<float> density;
+    glm::mat4 gridFromWorld{1.0f};
+    glm::vec3 gridLo{0.0f}, gridHi{0.0f};
+    std::string filename;                   // grid read from a file: the resolved path
+    SourceLoc loc;                          // the MakeNamedMedium directive
+};
+
 // A triangle mesh in world space. Spheres are tessellated into one.
 struct SceneMesh {
     std::vector<glm::vec3> positions;
@@ -120,6 +142,10 @@ struct SceneMesh {
     // normals, on the side they point to (pbrt-v4; render/scene_arrays.cpp).
     glm::vec3 emission{0.0f};
     bool twoSided = false;
+    // MediumInterface in effect at the Shape: indices into Scene::media, -1 = vacuum. Inside is
+    // the side opposite the geometric normal (the winding's, or the shading normals' side). Equal
+    // inside and outside: not a medium boundary (a ray keeps the medium it is in; pbrt-v4).
+    int mediumInside = -1, mediumOutside = -1;
     SourceLoc loc;                   // the Shape directive that made it
 };
 
@@ -159,6 +185,8 @@ struct Scene {
     std::vector<SceneNormalMap> normalMaps;
     std::vector<SceneMesh> meshes;
     std::vector<SceneLight> lights;
+    std::vector<SceneMedium> media;
+    int cameraMedium = -1;                 // the outside medium current at Camera, or -1
     std::vector<std::string> warnings;     // "file:line:col: message", for the CLI to print
 
     size_t triangleCount() const;

@@ -1,0 +1,148 @@
+// How a path in a medium reaches the lights. Three techniques estimate the light scattered along
+// a ray segment toward the camera, combined by the power heuristic in (t, direction) space:
+//   A  equi-angular: a light and a point y on it first, then t in proportion to 1 / |x(t) - y|^2
+//      (point and triangle lights; Kulla & Fajardo 2012), at the segment itself;
+//   B  distance + light: t by delta tracking, then next-event estimation at the collision;
+//   C  distance + phase: t by delta tracking, then the phase function's direction hits a light.
+// Their pdfs at a sample (t, w toward light point y) are
+//   A: p_eq(t | y) p_light(w),  B: p_dist(t) p_light(w),  C: p_dist(t) p_phase(w),
+// with p_light in solid angle at x(t) (selection included) and p_dist medium_distance_pdf. Each
+// technique weighs its own samples with the same three functions, so the weights sum to one at
+// every (t, w) and the sum is unbiased, though A and B/C sample t independently. The path
+// continues from B/C's collision (Cycles does the same); params->media_sampling picks the set:
+//   DELTA: B, C (pbrt-v4, Mitsuba 3);  EQUIANGULAR: A, C for point and triangle lights, B, C for
+//   the others (infinite and distant lights cannot be equi-angular sampled);  MIS: A, B, C.
+// params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
+// (BSDF only), as on surfaces.
+#ifndef KETTLE_INTEGRATOR_MEDIA_CL
+#define KETTLE_INTEGRATOR_MEDIA_CL
+
+#include "integrator/scene_view.cl"
+#include "media/equiangular.cl"
+#include "media/medium.cl"
+#include "media/phase.cl"
+
+typedef struct {
+    bool eq, dist, phase;  // A, B, C
+} MediaTechniques;
+
+static inline MediaTechniques media_techniques(__global const RenderParams* p, uint light_type) {
+    bool delta = light_type == LIGHT_POINT || light_type == LIGHT_DISTANT;
+    bool positional = light_type == LIGHT_POINT || light_type == LIGHT_TRIANGLE;
+    bool sample_lights = delta || p->mis_mode != MIS_BSDF_ONLY;
+    MediaTechniques t;
+    t.eq = sample_lights && positional && p->media_sampling != MEDIA_SAMPLING_DELTA;
+    t.dist = sample_lights && (!positional || p->media_sampling != MEDIA_SAMPLING_EQUIANGULAR);
+    t.phase = !delta && p->mis_mode != MIS_LIGHT_ONLY;
+    return t;
+}
+
+// Power heuristic of `self` against two other pdfs (0: not used), safe for huge pdfs.
+static inline float media_power3(float self, float other1, float other2) {
+    if (!(self > 0.0f)) return 0.0f;
+    float m = fmax(self, fmax(other1, other2));
+    if (!isfinite(m)) return self >= m ? 1.0f : 0.0f;
+    float a = self / m, b = other1 / m, c = other2 / m;
+    return a * a / (a * a + b * b + c * c);
+}
+
+// The path's ray through one medium: o + t d, with [a, b] the part where the medium can be
+// nonzero (medium_clip). Kept for the next vertex, whose emission weights need p_eq.
+typedef struct {
+    float3 o, d;
+    float a, b;
+    uint medium;
+} MediumSegment;
+
+// p_eq(t | y) of technique A on segment `seg`.
+static inline float media_equiangular_pdf(const MediumSegment* seg, float3 y, float t) {
+    EquiAngular e;
+    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e)) return 0.0f;
+    return equiangular_pdf(&e, t);
+}
+
+// Technique A on the segment: the light scattered toward -d, to be multiplied by the path
+// throughput at o. Draws four bounce dimensions from `rng` whatever happens.
+static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m, const MediumSegment* seg, Rng* rng,
+                                           Rng* camera_rng, Rng* shadow_rng, uint* rays) {
+    const LightSet* lset = &sc->lights;
+    float u_select = rng_next(rng);
+    float2 u_point = rng_next2(rng);
+    float u_t = rng_next(rng);
+    if (lset->count == 0u) return (float3)(0.0f);
+    __global const Light* l = &lset->lights[light_select(lset, u_select)];
+    MediaTechniques tech = media_techniques(sc->params, l->type);
+    if (!tech.eq || !(l->select_pdf > 0.0f)) return (float3)(0.0f);
+    bool point = l->type == LIGHT_POINT;
+    float3 y = point ? l->position.xyz : light_triangle_point(l, u_point);
+
+    EquiAngular e;
+    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e)) return (float3)(0.0f);
+    float pdf_t;
+    float t = equiangular_sample(&e, u_t, &pdf_t);
+    if (!(pdf_t > 0.0f) || !isfinite(pdf_t)) return (float3)(0.0f);
+    float3 x = seg->o + t * seg->d;
+    GridRay g = medium_grid_ray(m, seg->o, seg->d);
+    float3 sigma_a, sigma_s;
+    medium_coefficients(sc->medium_density, m, &g, t, &sigma_a, &sigma_s);
+    if (!(max_component(sigma_s) > 0.0f)) return (float3)(0.0f);  // zero density: no interaction
+
+    float3 to = y - x;
+    float r2 = dot(to, to);
+    if (!(r2 > 0.0f)) return (float3)(0.0f);
+    float r = sqrt(r2);
+    float3 wi = to / r;
+    float light_pdf;       // solid angle at x, selection included (point: the selection alone)
+    float3 radiance_over;  // arriving radiance / light_pdf
+    if (point) {
+        light_pdf = l->select_pdf;
+        radiance_over = l->emission.xyz / (r2 * light_pdf);
+    } else {
+        light_pdf = l->select_pdf * light_triangle_pdf(l, x, y);
+        if (!(light_pdf > 0.0f) || !isfinite(light_pdf)) return (float3)(0.0f);
+        radiance_over = light_triangle_emitted(l, wi) / light_pdf;
+    }
+    if (!(max_component(radiance_over) > 0.0f)) return (float3)(0.0f);
+    float f = phase_eval(-seg->d, wi, m->g);
+    float p_dist = (tech.dist || tech.phase) ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
+    float w = media_power3(pdf_t * light_pdf, tech.dist ? p_dist * light_pdf : 0.0f,
+                           (tech.phase && !point) ? p_dist * f : 0.0f);
+    if (!(w > 0.0f)) return (float3)(0.0f);
+    float3 T_camera = medium_transmittance(sc->medium_density, m, seg->o, seg->d, seg->a, t, camera_rng);
+    float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, shadow_rng, rays);
+    return T_camera * T_light * sigma_s * radiance_over * (f * w / pdf_t);
+}
+
+// Technique B at a real collision t on `seg` (p_dist its medium_distance_pdf): the light
+// scattered toward -d, per unit of the collision's throughput.
+static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, const MediumSegment* seg, float t,
+                                         float p_dist, float u_select, float4 u_light, Rng* shadow_rng, uint* rays) {
+    const LightSet* lset = &sc->lights;
+    if (lset->count == 0u) return (float3)(0.0f);
+    __global const Light* l = &lset->lights[light_select(lset, u_select)];
+    MediaTechniques tech = media_techniques(sc->params, l->type);
+    if (!tech.dist || !(l->select_pdf > 0.0f)) return (float3)(0.0f);
+    float3 x = seg->o + t * seg->d;
+    LightSample ls;
+    if (!light_sample(lset, l, x, u_light, &ls) || !(max_component(ls.radiance) > 0.0f)) return (float3)(0.0f);
+    float f = phase_eval(-seg->d, ls.wi, m->g);
+    float light_pdf = l->select_pdf * ls.pdf;
+    float p_eq = tech.eq ? media_equiangular_pdf(seg, x + ls.wi * ls.distance, t) : 0.0f;
+    float w = media_power3(p_dist * light_pdf, p_eq * light_pdf, (tech.phase && !ls.is_delta) ? p_dist * f : 0.0f);
+    if (!(w > 0.0f)) return (float3)(0.0f);
+    float3 T = scene_transmittance(sc, x, ls.wi, ls.distance, seg->medium, shadow_rng, rays);
+    return T * ls.radiance * (f * w / light_pdf);
+}
+
+// Technique C's weight for light `l` hit at y (light_pdf: its solid-angle pdf from the collision,
+// selection included) by the phase-sampled direction (pdf phase_pdf) from collision t on seg.
+static inline float media_phase_hit_weight(__global const RenderParams* p, __global const Light* l,
+                                           const MediumSegment* seg, float t, float p_dist, float phase_pdf,
+                                           float light_pdf, float3 y) {
+    MediaTechniques tech = media_techniques(p, l->type);
+    if (!tech.phase) return 0.0f;
+    float p_eq = tech.eq ? media_equiangular_pdf(seg, y, t) : 0.0f;
+    return media_power3(p_dist * phase_pdf, tech.dist ? p_dist * light_pdf : 0.0f, p_eq * light_pdf);
+}
+
+#endif

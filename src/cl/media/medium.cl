@@ -1,0 +1,225 @@
+// Participating media along one ray segment: coefficients (homogeneous, or a trilinear density
+// grid), distance sampling by delta tracking, transmittance by ratio tracking, and the
+// deterministic distance pdf the MIS weights use. shared/types.h (Medium) has the conventions.
+//
+// Chromatic media: tracking decides with the mean of the rgb coefficients and carries the ratio
+// of the rgb ones in its weight (spectral tracking with the average as the hero, Kutz et al.
+// 2017). A real collision at t then has the density mean(sigma_t)(t) exp(-int mean(sigma_t)):
+// that of analogue tracking in the grey medium of mean coefficients (medium_distance_pdf).
+#ifndef KETTLE_MEDIA_MEDIUM_CL
+#define KETTLE_MEDIA_MEDIUM_CL
+
+#include "shared/types.h"
+#include "common/math.cl"
+#include "common/rng.cl"
+
+// Tentative collisions one tracking call takes at most: bounded time for optical depths up to
+// ~1e5 over the majorant; a walk that reaches it ends (delta: absorbed; ratio: transmittance 0).
+#define MEDIUM_MAX_STEPS (1u << 17)
+// Ratio tracking plays Russian roulette once its estimate falls below this.
+#define MEDIUM_RATIO_RR_THRESHOLD 0.1f
+// Midpoint steps of the MIS weights' deterministic optical depth, in voxels, and their cap.
+#define MEDIUM_PDF_STEP_VOXELS 0.5f
+#define MEDIUM_PDF_MAX_STEPS 1024u
+
+static inline float mean3(float3 v) { return (v.x + v.y + v.z) * (1.0f / 3.0f); }
+
+// Random-number streams of the media, apart from the bounce dimensions of common/rng.cl: each
+// path vertex has MEDIUM_STREAMS streams of 2^18 numbers (dimensions from 2^31 up).
+#define MEDIUM_STREAMS 4u
+#define MEDIUM_STREAM_TRACK 0u      // distance sampling along the path's ray
+#define MEDIUM_STREAM_CAMERA_T 1u   // transmittance to an equi-angular point on that ray
+#define MEDIUM_STREAM_EQ_SHADOW 2u  // the shadow ray from the equi-angular point
+#define MEDIUM_STREAM_SHADOW 3u     // the shadow ray of the vertex (medium or surface)
+static inline Rng rng_medium_stream(const Rng* r, uint vertex, uint stream) {
+    Rng s = *r;
+    s.dim = 0x80000000u | (((vertex * MEDIUM_STREAMS + stream) << 18) & 0x7fffffffu);
+    return s;
+}
+
+// The medium on the side of a surface that `dir` points into: tri_medium's packed pair, ng the
+// geometric normal (pointing outside). A pair with equal sides is no boundary: `current` stays.
+static inline uint medium_toward(uint packed, uint current, float3 dir, float3 ng) {
+    uint inside = packed & 0xffffu, outside = packed >> 16;
+    if (inside == outside) return current;
+    return dot(dir, ng) > 0.0f ? outside : inside;
+}
+
+// A ray o + t d in the medium's grid coordinates (affine maps keep t).
+typedef struct {
+    float3 o, d;
+} GridRay;
+
+static inline GridRay medium_grid_ray(const Medium* m, float3 o, float3 d) {
+    GridRay g;
+    g.o = (float3)(dot(m->grid_from_world[0].xyz, o) + m->grid_from_world[0].w,
+                   dot(m->grid_from_world[1].xyz, o) + m->grid_from_world[1].w,
+                   dot(m->grid_from_world[2].xyz, o) + m->grid_from_world[2].w);
+    g.d = (float3)(dot(m->grid_from_world[0].xyz, d), dot(m->grid_from_world[1].xyz, d),
+                   dot(m->grid_from_world[2].xyz, d));
+    return g;
+}
+
+// [t0, t1] of the ray inside the box lo..hi (t0 > t1: it misses). Axes the ray runs parallel to
+// are tested by position, never as 0 * inf.
+static inline bool clip_ray_to_box(float3 o, float3 d, float3 lo, float3 hi, float* t0, float* t1) {
+    float a = *t0, b = *t1;
+    float oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z}, l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
+    for (int i = 0; i < 3; ++i) {
+        if (dd[i] == 0.0f) {
+            if (oo[i] < l[i] || oo[i] > h[i]) return false;
+            continue;
+        }
+        float inv = 1.0f / dd[i];
+        float ta = (l[i] - oo[i]) * inv, tb = (h[i] - oo[i]) * inv;
+        a = fmax(a, fmin(ta, tb));
+        b = fmin(b, fmax(ta, tb));
+    }
+    *t0 = a;
+    *t1 = b;
+    return a < b;
+}
+
+// The part [t0, t1] of [0, tmax] where the medium can be nonzero: all of it for a homogeneous
+// medium, the grid's box for a grid.
+static inline bool medium_clip(const Medium* m, float3 o, float3 d, float tmax, float* t0, float* t1) {
+    *t0 = 0.0f;
+    *t1 = tmax;
+    if (m->type != MEDIUM_GRID) return tmax > 0.0f;
+    GridRay g = medium_grid_ray(m, o, d);
+    return clip_ray_to_box(g.o, g.d, m->grid_lo.xyz, m->grid_hi.xyz, t0, t1);
+}
+
+// Trilinear density at grid coordinate p: samples at integer coordinates, 0 beyond them.
+static inline float medium_grid_density(__global const float* density, const Medium* m, float3 p) {
+    if (!all_finite3(p)) return 0.0f;
+    float3 f = floor(p);
+    // The floor of a point outside the padded box reads only zeros: return before converting.
+    if (f.x < -1.0f || f.y < -1.0f || f.z < -1.0f || f.x >= (float)m->nx || f.y >= (float)m->ny || f.z >= (float)m->nz)
+        return 0.0f;
+    int x0 = (int)f.x, y0 = (int)f.y, z0 = (int)f.z;
+    float3 w = p - f;
+    float sum = 0.0f;
+    for (int k = 0; k < 2; ++k) {
+        int z = z0 + k;
+        if (z < 0 || z >= (int)m->nz) continue;
+        float wz = k ? w.z : 1.0f - w.z;
+        for (int j = 0; j < 2; ++j) {
+            int y = y0 + j;
+            if (y < 0 || y >= (int)m->ny) continue;
+            float wy = j ? w.y : 1.0f - w.y;
+            __global const float* row = density + m->density_offset + ((size_t)z * m->ny + (size_t)y) * m->nx;
+            if (x0 >= 0) sum += wz * wy * (1.0f - w.x) * row[x0];
+            if (x0 + 1 < (int)m->nx) sum += wz * wy * w.x * row[x0 + 1];
+        }
+    }
+    return sum;
+}
+
+// sigma_a and sigma_s at distance t along the ray (g: the ray in grid coordinates).
+static inline void medium_coefficients(__global const float* density, const Medium* m, const GridRay* g, float t,
+                                       float3* sigma_a, float3* sigma_s) {
+    float scale = m->type == MEDIUM_GRID ? medium_grid_density(density, m, g->o + t * g->d) : 1.0f;
+    *sigma_a = m->sigma_a.xyz * scale;
+    *sigma_s = m->sigma_s.xyz * scale;
+}
+
+typedef struct {
+    bool scattered;  // a real collision at t (else the ray passed to tmax)
+    float t;
+    float3 weight;   // multiplies the path throughput (zero: absorbed)
+} MediumEvent;
+
+// Delta tracking along [0, tmax]: with probability mean(sigma_t) / majorant a tentative collision
+// is real and scatters with weight sigma_s / mean(sigma_t) (the albedo; absorption lives in the
+// weight, not in a terminated path), else it is null with weight sigma_n / mean(sigma_n).
+static inline MediumEvent medium_sample_distance(__global const float* density, const Medium* m, float3 o, float3 d,
+                                                 float tmax, Rng* r) {
+    MediumEvent ev;
+    ev.scattered = false;
+    ev.t = tmax;
+    ev.weight = (float3)(1.0f);
+    float t0, t1;
+    float mu = m->majorant;
+    if (!(mu > 0.0f) || !medium_clip(m, o, d, tmax, &t0, &t1)) return ev;
+    GridRay g = medium_grid_ray(m, o, d);
+    float t = t0;
+    for (uint step = 0; step < MEDIUM_MAX_STEPS; ++step) {
+        t -= log(1.0f - rng_next(r)) / mu;
+        if (!(t < t1)) return ev;
+        float3 sa, ss;
+        medium_coefficients(density, m, &g, t, &sa, &ss);
+        float3 st = sa + ss;
+        float real = mean3(st);
+        if (rng_next(r) * mu < real) {
+            ev.scattered = true;
+            ev.t = t;
+            ev.weight *= ss / real;
+            return ev;
+        }
+        ev.weight *= ((float3)(mu) - st) / (mu - real);
+    }
+    ev.weight = (float3)(0.0f);  // out of steps: bounded time over an unbiased answer
+    return ev;
+}
+
+// Transmittance over [ta, tb] of the ray: exact for a homogeneous medium, ratio tracking
+// (unbiased, with Russian roulette below MEDIUM_RATIO_RR_THRESHOLD) for a grid.
+static inline float3 medium_transmittance(__global const float* density, const Medium* m, float3 o, float3 d,
+                                          float ta, float tb, Rng* r) {
+    if (!(tb > ta)) return (float3)(1.0f);
+    if (m->type != MEDIUM_GRID) {
+        float3 st = m->sigma_a.xyz + m->sigma_s.xyz;
+        float len = tb - ta;
+        // exp(-0 * inf) is 1 here, not NaN: a channel without extinction transmits everything.
+        return (float3)(st.x > 0.0f ? exp(-st.x * len) : 1.0f, st.y > 0.0f ? exp(-st.y * len) : 1.0f,
+                        st.z > 0.0f ? exp(-st.z * len) : 1.0f);
+    }
+    float t0, t1;
+    float mu = m->majorant;
+    if (!(mu > 0.0f) || !medium_clip(m, o, d, tb, &t0, &t1)) return (float3)(1.0f);
+    t0 = fmax(t0, ta);
+    if (!(t1 > t0)) return (float3)(1.0f);
+    GridRay g = medium_grid_ray(m, o, d);
+    float3 T = (float3)(1.0f);
+    float t = t0;
+    for (uint step = 0; step < MEDIUM_MAX_STEPS; ++step) {
+        t -= log(1.0f - rng_next(r)) / mu;
+        if (!(t < t1)) return T;
+        float3 sa, ss;
+        medium_coefficients(density, m, &g, t, &sa, &ss);
+        T *= (float3)(1.0f) - (sa + ss) / mu;
+        float q = max_component(T);
+        if (q < MEDIUM_RATIO_RR_THRESHOLD) {
+            if (!(rng_next(r) < q)) return (float3)(0.0f);
+            T /= q;
+        }
+    }
+    return (float3)(0.0f);
+}
+
+// The density with which delta tracking (medium_sample_distance) puts a real collision at t on
+// [0, tmax] (sub-normalised: what passes carries the rest), in the grey medium of mean
+// coefficients: mean(sigma_t)(t) exp(-int_0^t mean(sigma_t)). Exact for a homogeneous medium;
+// for a grid the optical depth is a deterministic midpoint sum (steps of MEDIUM_PDF_STEP_VOXELS),
+// so the MIS weights that use it still sum to one at every point.
+static inline float medium_distance_pdf(__global const float* density, const Medium* m, float3 o, float3 d, float t) {
+    if (m->type != MEDIUM_GRID) {
+        float st = mean3(m->sigma_a.xyz + m->sigma_s.xyz);
+        return st > 0.0f ? st * exp(-st * t) : 0.0f;
+    }
+    float t0, t1;
+    if (!medium_clip(m, o, d, t, &t0, &t1)) return 0.0f;
+    GridRay g = medium_grid_ray(m, o, d);
+    float per_voxel = length(g.d);  // grid units per unit t
+    float st_unit = mean3(m->sigma_a.xyz + m->sigma_s.xyz);
+    float span = (t1 - t0) * per_voxel;
+    uint n = (uint)clamp(ceil(span / MEDIUM_PDF_STEP_VOXELS), 1.0f, (float)MEDIUM_PDF_MAX_STEPS);
+    float h = (t1 - t0) / (float)n;
+    float tau = 0.0f;
+    for (uint i = 0; i < n; ++i) tau += medium_grid_density(density, m, g.o + (t0 + (i + 0.5f) * h) * g.d);
+    float at_t = medium_grid_density(density, m, g.o + t * g.d);
+    return st_unit * at_t * exp(-st_unit * tau * h);
+}
+
+#endif

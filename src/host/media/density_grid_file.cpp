@@ -1,0 +1,142 @@
+#include "media/density_grid_file.h"
+
+#include <openvdb/openvdb.h>
+
+#include <algorithm>
+#include <cctype>
+#include <climits>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace kettle {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+    throw std::runtime_error(path + ": " + what);
+}
+
+std::string lowerExtension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+// Our own checks before OpenVDB's, whose messages for these cases are vague ("could not open").
+void checkReadableVdb(const std::string& path) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) fail(path, "no such file");
+    if (!std::filesystem::is_regular_file(path, ec)) fail(path, "not a regular file");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) fail(path, "cannot be opened for reading");
+    // Every OpenVDB file starts with the 64-bit magic number 0x56444220 ("VDB "), little endian.
+    unsigned char head[8] = {};
+    in.read(reinterpret_cast<char*>(head), sizeof head);
+    const unsigned char magic[8] = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0};
+    if (in.gcount() != 8 || std::memcmp(head, magic, 8) != 0) fail(path, "not an OpenVDB (.vdb) file");
+}
+
+std::string quotedNames(const std::vector<std::string>& names) {
+    if (names.empty()) return "the file holds no grids";
+    std::string s = "the file holds ";
+    for (size_t i = 0; i < names.size(); ++i) s += (i ? ", \"" : "\"") + names[i] + "\"";
+    return s;
+}
+
+DensityGridData readVdb(const std::string& path, size_t maxVoxels) {
+    openvdb::initialize();  // registers the grid types; idempotent and thread-safe
+    openvdb::io::File file(path);
+    file.open(false);  // no delayed loading (memory mapping): readGrid reads the voxels at once
+
+    const std::string want = "density";
+    std::vector<std::string> names;
+    for (auto it = file.beginName(); it != file.endName(); ++it) names.push_back(it.gridName());
+    if (!file.hasGrid(want)) fail(path, "no grid named \"density\"; " + quotedNames(names));
+
+    // The type from the metadata first, so a wrong-typed grid's voxels are never read.
+    openvdb::GridBase::Ptr meta = file.readGridMetadata(want);
+    if (!meta->isType<openvdb::FloatGrid>())
+        fail(path, "grid \"density\" holds " + meta->valueType() + " values (" + meta->type() +
+                       "); a float grid is needed");
+    openvdb::FloatGrid::Ptr grid = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid(want));
+    file.close();
+    if (!grid) fail(path, "grid \"density\" could not be read as a float grid");
+
+    const openvdb::math::Transform& xf = grid->transform();
+    if (!xf.isLinear())
+        fail(path, "grid \"density\" has a non-linear transform (" + xf.mapType() +
+                       "); only linear (affine) index-to-world transforms are supported");
+
+    if (grid->activeVoxelCount() == 0) fail(path, "grid \"density\" is empty (no active voxels)");
+    const openvdb::CoordBBox box = grid->evalActiveVoxelBoundingBox();
+
+    // Dimensions in 64 bits: an index box can span the whole int32 range.
+    const int64_t dx = int64_t(box.max().x()) - box.min().x() + 1;
+    const int64_t dy = int64_t(box.max().y()) - box.min().y() + 1;
+    const int64_t dz = int64_t(box.max().z()) - box.min().z() + 1;
+    const uint64_t limit = maxVoxels;
+    // Overflow-free `dx * dy * dz > limit`.
+    const bool tooLarge = dx > INT_MAX || dy > INT_MAX || dz > INT_MAX || uint64_t(dx) > limit ||
+                          uint64_t(dy) > limit / uint64_t(dx) ||
+                          uint64_t(dz) > limit / (uint64_t(dx) * uint64_t(dy));
+    if (tooLarge)
+        fail(path, "grid \"density\" needs a dense box of " + std::to_string(dx) + " x " + std::to_string(dy) +
+                       " x " + std::to_string(dz) + " voxels, over the limit of " + std::to_string(maxVoxels) +
+                       " voxels");
+
+    DensityGridData out;
+    out.nx = int(dx);
+    out.ny = int(dy);
+    out.nz = int(dz);
+    out.indexMin = glm::ivec3(box.min().x(), box.min().y(), box.min().z());
+
+    // OpenVDB maps row vectors (world = [i j k 1] * M, translation in row 3); glm maps column
+    // vectors with m[column][row], so element (r, c) of M goes to m[r][c].
+    const openvdb::math::Mat4d m = xf.baseMap()->getAffineMap()->getMat4();
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) out.worldFromIndex[r][c] = float(m(r, c));
+
+    // Background everywhere, then the active values (voxels and tiles) on top: inactive voxels may
+    // hold any value in OpenVDB, and the background is what they mean.
+    out.density.assign(size_t(dx) * size_t(dy) * size_t(dz), grid->background());
+    const openvdb::Coord lo = box.min();
+    auto at = [&](const openvdb::Coord& c) -> float& {
+        return out.density[(size_t(c.z() - lo.z()) * size_t(dy) + size_t(c.y() - lo.y())) * size_t(dx) +
+                           size_t(c.x() - lo.x())];
+    };
+    for (auto it = grid->cbeginValueOn(); it; ++it) {
+        if (it.isVoxelValue()) {
+            at(it.getCoord()) = *it;
+        } else {
+            const openvdb::CoordBBox tile = it.getBoundingBox();
+            for (auto c = tile.begin(); c; ++c) at(*c) = *it;
+        }
+    }
+
+    for (float v : out.density) {
+        if (!std::isfinite(v)) ++out.nonFinite;
+        else if (v < 0.0f) ++out.negative;
+    }
+    return out;
+}
+
+}  // namespace
+
+DensityGridData readDensityGridFile(const std::string& path, size_t maxVoxels) {
+    if (lowerExtension(path) == ".nvdb")
+        fail(path, "NanoVDB (.nvdb) files are not supported (this build has no NanoVDB headers: "
+                   "Debian 12's libopenvdb-dev does not ship them); convert the grid to OpenVDB (.vdb)");
+    checkReadableVdb(path);
+    try {
+        return readVdb(path, maxVoxels);
+    } catch (const openvdb::Exception& e) {
+        // A truncated or corrupt file: say which file, keep OpenVDB's reason.
+        fail(path, std::string("OpenVDB could not read it: ") + e.what());
+    }
+}
+
+}  // namespace kettle

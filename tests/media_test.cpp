@@ -1,0 +1,360 @@
+// Participating media on the device, held against exact answers: single scattering in an infinite
+// homogeneous medium against the double-precision reference (src/host/reference/media_reference.h)
+// for every --media-sampling technique, equi-angular's zero variance, transmittance of absorbers
+// (camera rays by delta tracking, shadow rays by ratio tracking) on homogeneous and grid media,
+// a white furnace inside a grid medium, and the failure cases of shared/design/volumes.md.
+//
+// Statistics: a pixel's estimate comes with its variance (Image::varianceRgb); a test averages
+// the pixels of a tiny image whose rays are all (nearly) the same ray, so the mean has variance
+// sum(var) / n^2, and checks |mean - exact| < 4 standard errors (false-alarm rate 6e-5 per check
+// under normality; each check uses its own seed).
+#include "reference/media_reference.h"
+#include "scene/scene.h"
+#include "test_scenes.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+namespace kettle {
+namespace {
+using namespace test;
+
+constexpr uint32_t kTechniques[] = {MEDIA_SAMPLING_DELTA, MEDIA_SAMPLING_EQUIANGULAR, MEDIA_SAMPLING_MIS};
+const char* techniqueName(uint32_t t) {
+    return t == MEDIA_SAMPLING_DELTA ? "delta" : t == MEDIA_SAMPLING_EQUIANGULAR ? "equiangular" : "mis";
+}
+
+struct Estimate {
+    double mean = 0, se = 0;
+};
+
+// Mean of channel `c` over all pixels, and its standard error.
+Estimate imageMean(const Image& img, int c = 0) {
+    Estimate e;
+    double var = 0;
+    size_t n = 0;
+    for (size_t i = c; i < img.rgb.size(); i += 3, ++n) {
+        e.mean += img.rgb[i];
+        var += img.varianceRgb[i];
+    }
+    e.mean /= double(n);
+    e.se = std::sqrt(var) / double(n);
+    return e;
+}
+
+int addMedium(Scene& s, glm::vec3 sigmaA, glm::vec3 sigmaS, float g = 0.0f) {
+    SceneMedium m;
+    m.name = "m" + std::to_string(s.media.size());
+    m.sigmaA = sigmaA;
+    m.sigmaS = sigmaS;
+    m.g = g;
+    s.media.push_back(m);
+    return int(s.media.size() - 1);
+}
+
+// A square of half-size h in the plane y = y0, facing -y (toward a camera at y < y0).
+void addWall(Scene& s, float y0, float h, int material) {
+    SceneMesh m;
+    m.positions = {{-h, y0, -h}, {-h, y0, h}, {h, y0, h}, {h, y0, -h}};
+    m.indices = {0, 1, 2, 0, 2, 3};
+    m.material = material;
+    s.meshes.push_back(m);
+}
+
+int blackMaterial(Scene& s) {
+    SceneMaterial black;
+    black.reflectance = glm::vec3(0.0f);
+    return addMaterial(s, black);
+}
+
+// A camera at the origin looking along +y with a field of view so narrow that every pixel's rays
+// are the ray o = 0, w = +y (to 1e-6 rad), in an infinite homogeneous medium, a black wall at
+// y = L, single scattering only.
+Scene singleScatterScene(float L, float sigmaT, float sigmaS, float g) {
+    Scene s = baseScene(4, {0, 0, 0}, {0, 1, 0}, {0, 0, 1}, 1e-4f);
+    s.integrator.maxDepth = 1;
+    s.filter.type = SceneFilter::Type::Box;
+    s.filter.xRadius = s.filter.yRadius = 0.5f;
+    s.cameraMedium = addMedium(s, glm::vec3(sigmaT - sigmaS), glm::vec3(sigmaS), g);
+    addWall(s, L, 100.0f, blackMaterial(s));
+    return s;
+}
+
+TEST(Media, SingleScatteringFromPointLightMatchesReference) {
+    const float L = 4.0f;
+    const glm::vec3 c(0.6f, 1.3f, -0.4f);  // off the ray, its foot point inside the segment
+    uint32_t seed = 1;
+    for (float sigmaT : {0.01f, 0.5f, 5.0f}) {
+        for (float g : {0.0f, 0.8f}) {
+            const float sigmaS = 0.7f * sigmaT;
+            reference::PointLightSetup ref;
+            ref.o = {0, 0, 0};
+            ref.w = {0, 1, 0};
+            ref.L = L;
+            ref.c = {c.x, c.y, c.z};
+            ref.I = 3.0;
+            ref.sigma_s = sigmaS;
+            ref.sigma_t = sigmaT;
+            ref.g = g;
+            const double exact = reference::singleScatterPointLight(ref);
+            Scene s = singleScatterScene(L, sigmaT, sigmaS, g);
+            addLight(s, SceneLight::Type::Point, glm::vec3(3.0f), c);
+            for (uint32_t t : kTechniques) {
+                Image img = render(s, 4096, seed++, MIS_BOTH, t);
+                Estimate e = imageMean(img);
+                SCOPED_TRACE(std::string(techniqueName(t)) + " sigma_t " + std::to_string(sigmaT) + " g " + std::to_string(g));
+                EXPECT_LT(std::abs(e.mean - exact), 4.0 * e.se) << "kettle " << e.mean << " +- " << e.se << ", exact " << exact;
+                EXPECT_LT(e.se, 0.05 * exact);  // the check above has teeth
+            }
+        }
+    }
+}
+
+TEST(Media, SingleScatteringFromTriangleLightMatchesReference) {
+    const float L = 4.0f;
+    // A one-sided triangle beside the ray, emitting toward it (toward -x), and its reference.
+    const glm::vec3 p0(0.8f, 0.8f, -0.5f), p1(0.8f, 2.0f, -0.3f), p2(0.8f, 1.2f, 0.6f);
+    uint32_t seed = 100;
+    for (float g : {0.0f, 0.8f}) {
+        const float sigmaT = 0.5f, sigmaS = 0.35f;
+        reference::TriangleLightSetup ref;
+        ref.w = {0, 1, 0};
+        ref.L = L;
+        ref.p0 = {p0.x, p0.y, p0.z};
+        ref.p1 = {p1.x, p1.y, p1.z};
+        ref.p2 = {p2.x, p2.y, p2.z};
+        ref.Le = 2.0;
+        ref.sigma_s = sigmaS;
+        ref.sigma_t = sigmaT;
+        ref.g = g;
+        // The emitting side must face the ray: flip the winding if it does not.
+        glm::vec3 n = glm::cross(p1 - p0, p2 - p0);
+        bool flip = glm::dot(n, -p0) < 0.0f;
+        if (flip) std::swap(ref.p1, ref.p2);
+        const double exact = reference::singleScatterTriangleLight(ref);
+        ASSERT_GT(exact, 0.0);
+        Scene s = singleScatterScene(L, sigmaT, sigmaS, g);
+        SceneMesh tri;
+        tri.positions = {p0, flip ? p2 : p1, flip ? p1 : p2};
+        tri.indices = {0, 1, 2};
+        tri.emission = glm::vec3(2.0f);
+        tri.material = blackMaterial(s);
+        s.meshes.push_back(tri);
+        for (uint32_t t : kTechniques) {
+            for (uint32_t mis : {MIS_BOTH, MIS_LIGHT_ONLY, MIS_BSDF_ONLY}) {
+                Image img = render(s, 4096, seed++, mis, t);
+                Estimate e = imageMean(img);
+                SCOPED_TRACE(std::string(techniqueName(t)) + " mis_mode " + std::to_string(mis) + " g " + std::to_string(g));
+                EXPECT_LT(std::abs(e.mean - exact), 4.0 * e.se) << "kettle " << e.mean << " +- " << e.se << ", exact " << exact;
+                EXPECT_LT(e.se, 0.1 * exact);
+            }
+        }
+    }
+}
+
+// Without extinction to speak of (sigma_t L = 4e-4), an isotropic phase and nothing in the way,
+// the equi-angular estimate sigma_s f_p I T T theta_d / D is the same for every sample.
+TEST(Media, EquiangularHasZeroVarianceWithoutExtinction) {
+    const float L = 4.0f, sigmaS = 1e-4f;
+    Scene s = singleScatterScene(L, sigmaS, sigmaS, 0.0f);
+    const glm::vec3 c(0.6f, 1.3f, -0.4f);
+    addLight(s, SceneLight::Type::Point, glm::vec3(1.0f), c);
+    Image img = render(s, 64, 7, MIS_BOTH, MEDIA_SAMPLING_EQUIANGULAR);
+    reference::PointLightSetup ref;
+    ref.w = {0, 1, 0};
+    ref.L = L;
+    ref.c = {c.x, c.y, c.z};
+    ref.sigma_s = ref.sigma_t = sigmaS;
+    const double exact = reference::singleScatterPointLight(ref);
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            size_t i = 3 * (size_t(y) * img.width + x);
+            double sampleSd = std::sqrt(double(img.varianceRgb[i]) * img.spp);
+            EXPECT_LT(sampleSd, 1e-3 * exact) << "pixel " << x << "," << y;
+            EXPECT_NEAR(img.rgb[i], exact, 1e-3 * exact);
+        }
+}
+
+// pbrt-v4 text for a camera at (-1, 0.5, 0.5) looking along +x through the unit box, where a
+// medium `mediumDirective` (named "m") is the camera's, toward a diffuse emitter (L = 1) at x = 3
+// that fills the view, emitting toward -x. What reaches the camera is the emitter times T.
+std::string absorberScene(const std::string& mediumDirective, const std::string& camera = "-1 0.5 0.5") {
+    return mediumDirective + "\nMediumInterface \"\" \"m\"\n"
+           "LookAt " + camera + "  3 0.5 0.5  0 0 1\n"
+           "Camera \"perspective\" \"float fov\" 0.001\n"
+           "Film \"rgb\" \"integer xresolution\" 4 \"integer yresolution\" 4\n"
+           "PixelFilter \"box\"\n"
+           "Integrator \"volpath\" \"integer maxdepth\" 1\n"
+           "WorldBegin\n"
+           "AttributeBegin\n"
+           "AreaLightSource \"diffuse\" \"rgb L\" [1 1 1]\n"
+           "Shape \"trianglemesh\" \"point3 P\" [3 -50 -50  3 50 -50  3 50 50  3 -50 50] \"integer indices\" [0 2 1 0 3 2]\n"
+           "AttributeEnd\n";
+}
+
+// A pure absorber: T = exp(-sigma_a l) along the chord, for a homogeneous medium bounded by
+// nothing (the emitter's distance, 4) and a grid of constant density (the unit box, 1).
+TEST(Media, PureAbsorberTransmitsExpOfChord) {
+    struct Case {
+        std::string medium;
+        double expected;
+    } cases[] = {
+        {"MakeNamedMedium \"m\" \"string type\" \"homogeneous\" \"rgb sigma_a\" [0.25 0.125 0.5] \"rgb sigma_s\" [0 0 0]",
+         std::exp(-0.25 * 4)},
+        {"MakeNamedMedium \"m\" \"string type\" \"uniformgrid\" \"rgb sigma_a\" [1.5 0.75 3] \"rgb sigma_s\" [0 0 0] "
+         "\"integer nx\" 2 \"integer ny\" 2 \"integer nz\" 2 \"float density\" [1 1 1 1 1 1 1 1]",
+         0.0},  // filled in below: the half-voxel margins at the faces read half the density
+    };
+    // The uniformgrid's density along the ray: 1 between the sample planes x = 0.25 and 0.75,
+    // falling linearly to 1/2 at the faces (pbrt-v4: zero beyond the samples): integral 7/8.
+    cases[1].expected = std::exp(-1.5 * 7.0 / 8.0);
+    uint32_t seed = 300;
+    for (const Case& c : cases) {
+        Scene s = parseSceneString(absorberScene(c.medium), "absorber.pbrt");
+        for (uint32_t t : kTechniques) {
+            Image img = render(s, 2048, seed++, MIS_BOTH, t);
+            // Channel ratios 1 : 0.5 : 2 of sigma_a: the expected value is per channel.
+            for (int ch = 0; ch < 3; ++ch) {
+                double scale = ch == 0 ? 1.0 : ch == 1 ? 0.5 : 2.0;
+                double expected = std::pow(c.expected, scale);
+                Estimate e = imageMean(img, ch);
+                SCOPED_TRACE(c.medium + " " + techniqueName(t) + " channel " + std::to_string(ch));
+                EXPECT_LT(std::abs(e.mean - expected), 4.0 * e.se + 1e-6) << e.mean << " +- " << e.se << " vs " << expected;
+                EXPECT_LT(e.se, 0.03 * expected);
+            }
+        }
+    }
+}
+
+// A linear density ramp on a grid, sigma(x) = 0.5 + 2 x at the cell centres of 8 cells over the
+// unit box: trilinear interpolation is exact between the first and last sample planes, and the
+// half-cell margins fall linearly to half the edge samples, so the optical depth along the axis is
+//   int_{1/16}^{15/16} (0.5 + 2x) dx + (3/64)(d_0 + d_7)... written out below.
+// A voxel-centre/corner mix-up moves it by about 2/16. The camera starts on the box's face
+// (origin on a voxel face, axis-parallel ray: the slab test's 0 * inf cases). Camera rays see it
+// by delta tracking; the shadow rays of a second scene by ratio tracking.
+TEST(Media, LinearDensityRampGivesExactOpticalDepth) {
+    std::string densities;
+    double d[8];
+    for (int i = 0; i < 8; ++i) {
+        d[i] = 0.5 + 2.0 * (i + 0.5) / 8.0;
+        densities += std::to_string(d[i]) + " ";
+    }
+    // Density along x: linear from d_0 / 2 at x = 0 to d_0 at 1/16 (half of the lerp toward the
+    // virtual zero sample at -1/16), the ramp itself to 15/16, then down to d_7 / 2 at x = 1.
+    const double margin = 0.5 * (0.5 * d[0] + d[0]) / 16.0 + 0.5 * (0.5 * d[7] + d[7]) / 16.0;
+    const double inner = 0.5 * (15.0 / 16.0 - 1.0 / 16.0) * (d[0] + d[7]);
+    const double tau = margin + inner;
+    const std::string medium = "MakeNamedMedium \"m\" \"string type\" \"uniformgrid\" \"rgb sigma_a\" [1 1 1] "
+                               "\"rgb sigma_s\" [0 0 0] \"integer nx\" 8 \"integer ny\" 1 \"integer nz\" 1 "
+                               "\"float density\" [" + densities + "]";
+    uint32_t seed = 400;
+    for (const char* camera : {"-1 0.5 0.5", "0 0.5 0.5"}) {
+        Scene s = parseSceneString(absorberScene(medium, camera), "ramp.pbrt");
+        Image img = render(s, 4096, seed++, MIS_BOTH, MEDIA_SAMPLING_DELTA);
+        Estimate e = imageMean(img);
+        SCOPED_TRACE(std::string("camera at ") + camera);
+        EXPECT_LT(std::abs(e.mean - std::exp(-tau)), 4.0 * e.se) << e.mean << " +- " << e.se << " vs " << std::exp(-tau);
+        EXPECT_LT(e.se, 0.03 * std::exp(-tau));
+    }
+
+    // Shadow rays: a white diffuse wall at x = 3 lit by a distant light from behind the camera
+    // (radiance pi: the wall reflects 1 times the transmittance), camera outside the medium at
+    // x = -1, the light's rays crossing the same ramp: T once, by ratio tracking.
+    std::string lit = medium + "\nLookAt -1 0.5 0.5  3 0.5 0.5  0 0 1\n"
+                      "Camera \"perspective\" \"float fov\" 0.001\n"
+                      "Film \"rgb\" \"integer xresolution\" 4 \"integer yresolution\" 4\n"
+                      "PixelFilter \"box\"\nIntegrator \"volpath\" \"integer maxdepth\" 1\nWorldBegin\n"
+                      // The wall is no boundary (pbrt-v4 would make it one between vacuum and "m").
+                      "MediumInterface \"\" \"\"\n"
+                      "LightSource \"distant\" \"point3 from\" [-10 0.5 0.5] \"point3 to\" [3 0.5 0.5] \"rgb L\" [3.14159265 3.14159265 3.14159265]\n"
+                      "Material \"diffuse\" \"rgb reflectance\" [1 1 1]\n"
+                      "Shape \"trianglemesh\" \"point3 P\" [3 -50 -50  3 50 -50  3 50 50  3 -50 50] \"integer indices\" [0 1 2 0 2 3]\n";
+    // The light's rays start beyond the box only if the medium is everywhere on their way: it is
+    // the "outside" medium of nothing here, so make the wall's surroundings the medium instead.
+    lit = "MakeNamedMedium \"m\" \"string type\" \"uniformgrid\" \"rgb sigma_a\" [1 1 1] \"rgb sigma_s\" [0 0 0] "
+          "\"integer nx\" 8 \"integer ny\" 1 \"integer nz\" 1 \"float density\" [" + densities + "]\n" +
+          "MediumInterface \"\" \"m\"\n" + lit.substr(medium.size() + 1);
+    Scene s = parseSceneString(lit, "ramp-lit.pbrt");
+    Image img = render(s, 1024, seed++, MIS_BOTH, MEDIA_SAMPLING_MIS);
+    Estimate e = imageMean(img);
+    // The camera ray crosses the ramp too: T^2 in all.
+    const double expected = std::exp(-2.0 * tau);
+    EXPECT_LT(std::abs(e.mean - expected), 4.0 * e.se) << e.mean << " +- " << e.se << " vs " << expected;
+    EXPECT_LT(e.se, 0.03 * expected);
+}
+
+// White furnace: a sphere of radius 1 filled with a scattering-only grid medium (albedo 1,
+// random densities, g = 0.5) behind an index-matched interface, under a constant environment of
+// radiance 1, unlimited bounces: every pixel is 1 with every technique. Energy lost or gained
+// anywhere in tracking, phase sampling or the MIS weights shows.
+TEST(Media, WhiteFurnaceInGridMediumIsOne) {
+    Scene s = baseScene(8, {0, -4, 0}, {0, 0, 0}, {0, 0, 1}, 35.0f);
+    s.integrator.maxDepth = 1000;
+    addLight(s, SceneLight::Type::Infinite, glm::vec3(1.0f));
+    SceneMedium m;
+    m.type = SceneMedium::Type::Grid;
+    m.name = "cloud";
+    m.sigmaA = glm::vec3(0.0f);
+    m.sigmaS = glm::vec3(3.0f);
+    m.g = 0.5f;
+    m.nx = m.ny = m.nz = 6;
+    uint32_t state = 12345;
+    for (int i = 0; i < 216; ++i) {
+        state = state * 1664525u + 1013904223u;
+        m.density.push_back(float(state >> 8) / float(1u << 24));
+    }
+    // World [-1, 1]^3 onto the cell-centred grid: grid = (p + 1) / 2 * 6 - 0.5.
+    m.gridFromWorld = glm::mat4(3.0f);
+    m.gridFromWorld[3] = glm::vec4(2.5f, 2.5f, 2.5f, 1.0f);
+    m.gridLo = glm::vec3(-0.5f);
+    m.gridHi = glm::vec3(5.5f);
+    s.media.push_back(m);
+    SceneMaterial iface;
+    iface.type = SceneMaterial::Type::Interface;
+    SceneMesh sphere = makeSphereMesh(1.0f);
+    sphere.material = addMaterial(s, iface);
+    sphere.mediumInside = 0;
+    s.meshes.push_back(sphere);
+    uint32_t seed = 500;
+    for (uint32_t t : kTechniques) {
+        Image img = render(s, 256, seed++, MIS_BOTH, t);
+        SCOPED_TRACE(techniqueName(t));
+        Estimate e = imageMean(img);
+        EXPECT_LT(std::abs(e.mean - 1.0), 4.0 * e.se) << e.mean << " +- " << e.se;
+        EXPECT_LT(e.se, 0.01);
+        for (size_t i = 0; i < img.rgb.size(); ++i) {
+            double z = std::abs(img.rgb[i] - 1.0) / std::sqrt(std::max(1e-12f, img.varianceRgb[i]));
+            ASSERT_LT(z, 5.5) << "pixel value " << img.rgb[i];
+        }
+    }
+}
+
+// Where the methods fail: a point light exactly on the pixels' ray (D = 0 inside the segment,
+// where the exact answer is infinite), and an optical depth of 1e5 through a grid (bounded time,
+// no NaN, nothing gets through).
+TEST(Media, LightOnTheRayAndHugeOpticalDepthStayFinite) {
+    Scene s = singleScatterScene(4.0f, 0.5f, 0.35f, 0.0f);
+    addLight(s, SceneLight::Type::Point, glm::vec3(1.0f), glm::vec3(0.0f, 1.3f, 0.0f));
+    for (uint32_t t : kTechniques) {
+        Image img = render(s, 64, 600 + t, MIS_BOTH, t);  // render() expects no non-finite samples
+        for (float v : img.rgb) ASSERT_TRUE(std::isfinite(v));
+    }
+    const std::string thick = "MakeNamedMedium \"m\" \"string type\" \"uniformgrid\" \"rgb sigma_a\" [50000 50000 50000] "
+                              "\"rgb sigma_s\" [50000 50000 50000] \"integer nx\" 2 \"integer ny\" 2 \"integer nz\" 2 "
+                              "\"float density\" [1 1 1 1 1 1 1 1]";
+    Scene t = parseSceneString(absorberScene(thick), "thick.pbrt");
+    auto start = std::chrono::steady_clock::now();
+    for (uint32_t tech : kTechniques) {
+        Image img = render(t, 16, 700 + tech, MIS_BOTH, tech);
+        for (float v : img.rgb) EXPECT_EQ(v, 0.0f);
+    }
+    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_LT(seconds, 60.0);  // a bound on the walk, not a timing: MEDIUM_MAX_STEPS caps it
+}
+
+}  // namespace
+}  // namespace kettle
