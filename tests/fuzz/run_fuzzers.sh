@@ -42,13 +42,14 @@ mkdir -p "$OUT/obj"
 SAN=(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 CXXFLAGS=(-std=c++17 -O1 -g "${SAN[@]}" -I"$ROOT/src/host" -I"$ROOT/src/cl"
           -DKETTLE_FUZZ_SCENE_DIR="\"$ROOT/tests/data/scenes\"")
-LIBS=(-lOpenImageIO -lOpenImageIO_Util)
+# OpenVDB (media density grids, src/host/media/) with what its headers need at link time.
+LIBS=(-lOpenImageIO -lOpenImageIO_Util -lopenvdb -ltbb -lImath-3_1)
 
 echo "== building in $OUT"
 # The sources compile in parallel, one per core (waiting on the oldest, so a failure stops us).
 objs=()
 pids=()
-for src in "$ROOT"/src/host/scene/*.cpp; do
+for src in "$ROOT"/src/host/scene/*.cpp "$ROOT"/src/host/media/*.cpp; do
     obj=$OUT/obj/$(basename "${src%.cpp}").o
     objs+=("$obj")
     "$CXX" "${CXXFLAGS[@]}" -fsanitize=fuzzer-no-link -c "$src" -o "$obj" &
