@@ -356,5 +356,60 @@ TEST(Media, LightOnTheRayAndHugeOpticalDepthStayFinite) {
     EXPECT_LT(seconds, 60.0);  // a bound on the walk, not a timing: MEDIUM_MAX_STEPS caps it
 }
 
+// The zero-density rule (the original seed's "dark border"): a collision where the density is 0
+// is no interaction. The same cloud in a grid padded with 4 voxels of zeros on every side and in a
+// grid cropped to it (OpenVDB's convention, as nanovdb files read: samples at integer
+// coordinates, the box one voxel beyond them) must render the same within noise, in each technique.
+// At 4096 spp this caught correlated random-number streams (rng_medium_stream) at 7-11 standard
+// errors; at 2048 spp it would have shown 3.4.
+TEST(Media, PaddedAndCroppedGridsRenderTheSame) {
+    const int n = 5, pad = 4;
+    std::vector<float> cloud(n * n * n);
+    uint32_t state = 99;
+    for (float& d : cloud) {
+        state = state * 1664525u + 1013904223u;
+        d = 2.0f * float(state >> 8) / float(1u << 24);
+    }
+    auto makeScene = [&](int margin) {
+        Scene s = baseScene(12, {0, -5, 0.3f}, {0, 0, 0}, {0, 0, 1}, 30.0f);
+        s.integrator.maxDepth = 3;
+        addLight(s, SceneLight::Type::Point, glm::vec3(4.0f), glm::vec3(1.2f, -1.4f, 0.9f));
+        addLight(s, SceneLight::Type::Infinite, glm::vec3(0.2f));
+        SceneMedium m;
+        m.type = SceneMedium::Type::Grid;
+        m.sigmaA = glm::vec3(0.2f);
+        m.sigmaS = glm::vec3(1.5f);
+        int N = n + 2 * margin;
+        m.nx = m.ny = m.nz = N;
+        m.density.assign(size_t(N) * N * N, 0.0f);
+        for (int z = 0; z < n; ++z)
+            for (int y = 0; y < n; ++y)
+                for (int x = 0; x < n; ++x)
+                    m.density[(size_t(z + margin) * N + (y + margin)) * N + (x + margin)] = cloud[(size_t(z) * n + y) * n + x];
+        // Voxel size 0.4, the cloud's first sample at world -0.8 whatever the margin.
+        m.gridFromWorld = glm::mat4(2.5f);
+        m.gridFromWorld[3] = glm::vec4(glm::vec3(2.0f + margin), 1.0f);
+        m.gridLo = glm::vec3(-1.0f);
+        m.gridHi = glm::vec3(float(N));
+        s.media.push_back(m);
+        s.cameraMedium = 0;
+        return s;
+    };
+    Scene cropped = makeScene(0), padded = makeScene(pad);
+    uint32_t seed = 800;
+    for (uint32_t t : kTechniques) {
+        Image a = render(cropped, 4096, seed++, MIS_BOTH, t), b = render(padded, 4096, seed++, MIS_BOTH, t);
+        SCOPED_TRACE(techniqueName(t));
+        double d = 0, v = 0, mean = 0;
+        for (size_t i = 0; i < a.rgb.size(); ++i) {
+            d += a.rgb[i] - b.rgb[i];
+            v += a.varianceRgb[i] + b.varianceRgb[i];
+            mean += a.rgb[i];
+        }
+        EXPECT_LT(std::abs(d) / std::sqrt(v), 4.0) << "cropped - padded: " << d / a.rgb.size();
+        EXPECT_LT(std::sqrt(v), 0.02 * mean);  // the comparison resolves 2% of the image's light
+    }
+}
+
 }  // namespace
 }  // namespace kettle

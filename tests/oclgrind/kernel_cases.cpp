@@ -5,7 +5,8 @@
 // Correctness stays the gtests' job; this is here for what Oclgrind sees: out-of-bounds accesses,
 // data races, API misuse.
 //
-//   kettle_oclgrind_cases SCENE.pbrt CASE...    CASE: layout trace lights bsdf probes render
+//   kettle_oclgrind_cases SCENE.pbrt CASE...    CASE: layout trace lights bsdf probes render media
+//   (media reads tiny_fog.pbrt and tiny_grid.pbrt from SCENE's directory)
 //
 // Exit 0 when every case ran and its checks held, 1 otherwise (with the reason on stderr).
 // The OpenCL context lives inside main (not in a static): Oclgrind 21.10's runtime frees its
@@ -302,6 +303,128 @@ void caseRender(ocl::Context& ctx, const Scene& scene) {
     }
 }
 
+// --- media: kernels/test_media.cl, and tiny renders of a fog and a grid ------------------------
+
+std::string sceneDir = ".";  // the directory of the SCENE argument: tiny_fog.pbrt, tiny_grid.pbrt
+
+// The samplers of tests/media_sampling_test.cpp, a few geometries each (the far light and short
+// segment, an infinite b, the degenerate setups), on the media of tiny_fog.pbrt and tiny_grid.pbrt
+// as the renderer uploads them (grid: rays through the box, along a face, from outside; density
+// lookups inside, on and beyond the padded box). Then each scene rendered in every
+// --media-sampling mode, in launches of 10 pixels.
+void caseMedia(ocl::Context& ctx, const Scene&) {
+    const char* program = "kernels/test_media.cl";
+    auto finiteAll = [](const std::vector<dev::float4>& v) {
+        for (const dev::float4& x : v)
+            if (!finite4(x)) return false;
+        return true;
+    };
+    struct Eq {
+        const char* name;
+        dev::float4 o, d, c;
+        float a, b;
+    };
+    const float inf = INFINITY;
+    const Eq eqs[] = {{"foot inside", {0, 0, 0, 0}, {1, 0, 0, 0}, {2, 1, 0, 0}, 0.0f, 5.0f},
+                      {"far light, b - a 1e-7", {0, 0, 0, 0}, {1, 0, 0, 0}, {1e4f, 1, 0, 0}, 0.0f, 1e-7f},
+                      {"infinite b", {0, 0, 0, 0}, {1, 0, 0, 0}, {1, 0.7f, 0, 0}, 0.0f, inf},
+                      {"D 1e-6", {0, 0, 0, 0}, {1, 0, 0, 0}, {-0.5f, 1e-6f, 0, 0}, 0.0f, 2.0f},
+                      {"a = b", {0, 0, 0, 0}, {1, 0, 0, 0}, {1, 0.5f, 0, 0}, 1.0f, 1.0f},
+                      {"D = 0", {0, 0, 0, 0}, {1, 0, 0, 0}, {1, 0, 0, 0}, 0.0f, 2.0f}};
+    std::vector<float> ts;
+    for (uint32_t i = 0; i < kItems; ++i) ts.push_back(6.0f * i / kItems);
+    ocl::Buffer tb = ocl::Buffer::fromVector(ctx, ts);
+    for (const Eq& e : eqs) {
+        ocl::Buffer out(ctx, 2 * kItems * sizeof(dev::float4)), pout(ctx, kItems * sizeof(float));
+        ctx.kernel(program, "test_equiangular_sample")
+            .arg(0, e.o).arg(1, e.d).arg(2, e.a).arg(3, e.b).arg(4, e.c).arg(5, 3u).arg(6, out).arg(7, kItems).run(kItems);
+        std::vector<dev::float4> v = out.readVector<dev::float4>(2 * kItems);
+        for (uint32_t i = 0; i < kItems; ++i) {
+            const dev::float4& s = v[2 * i];
+            check(!std::isnan(s.x) && !std::isnan(s.y), std::string("equiangular ") + e.name + ": no NaN");
+            if (s.w != 0.0f) check(s.x >= e.a && s.x <= e.b && std::isfinite(s.y) && s.y > 0.0f, std::string("equiangular ") + e.name + ": t in [a, b], finite pdf");
+        }
+        ctx.kernel(program, "test_equiangular_pdf")
+            .arg(0, e.o).arg(1, e.d).arg(2, e.a).arg(3, e.b).arg(4, e.c).arg(5, tb).arg(6, pout).arg(7, kItems).run(kItems);
+        for (float p : pout.readVector<float>(kItems)) check(std::isfinite(p) && p >= 0.0f, std::string("equiangular pdf ") + e.name);
+    }
+    for (float g : {0.0f, 0.9f, -0.7f}) {
+        ocl::Buffer out(ctx, 2 * kItems * sizeof(dev::float4));
+        ctx.kernel(program, "test_phase_sample").arg(0, dev::float4{0.3f, -0.5f, 0.8124038f, 0}).arg(1, g).arg(2, 4u)
+            .arg(3, out).arg(4, kItems).run(kItems);
+        check(finiteAll(out.readVector<dev::float4>(2 * kItems)), "phase_sample g " + std::to_string(g) + ": finite");
+    }
+
+    for (const char* file : {"tiny_fog.pbrt", "tiny_grid.pbrt"}) {
+        const std::string path = sceneDir + "/" + file;
+        Scene s = parseSceneFile(path);
+        SceneArrays a = flattenScene(s);
+        check(!a.media.empty(), path + ": has a medium");
+        std::vector<float> dens = a.mediumDensity.empty() ? std::vector<float>{0.0f} : a.mediumDensity;
+        ocl::Buffer db = ocl::Buffer::fromVector(ctx, dens);
+        for (size_t mi = 0; mi < a.media.size(); ++mi) {
+            const dev::Medium& m = a.media[mi];
+            std::string what = std::string(file) + " medium " + std::to_string(mi);
+            ocl::Buffer mb(ctx, sizeof(m), &m);
+            // Rays in world space: through the box obliquely, along the floor of the box (z = 0.05,
+            // a face), from outside and away; their lengths cover the whole box and beyond.
+            const dev::float4 rays[][2] = {{{-2.0f, -1.5f, 0.3f, 0}, {0.8164966f, 0.4082483f, 0.4082483f, 0}},
+                                           {{-2.0f, 0.1f, 0.05f, 0}, {1, 0, 0, 0}},
+                                           {{0.2f, 0.1f, 0.6f, 0}, {0, 0, -1, 0}},
+                                           {{3.0f, 3.0f, 3.0f, 0}, {0.5773503f, 0.5773503f, 0.5773503f, 0}}};
+            for (const auto& r : rays) {
+                ocl::Buffer out(ctx, 2 * kItems * sizeof(dev::float4)), tout(ctx, kItems * sizeof(dev::float4)),
+                    pout(ctx, kItems * sizeof(float));
+                ctx.kernel(program, "test_medium_distance")
+                    .arg(0, mb).arg(1, db).arg(2, r[0]).arg(3, r[1]).arg(4, 5.0f).arg(5, 6u).arg(6, out).arg(7, kItems).run(kItems);
+                check(finiteAll(out.readVector<dev::float4>(2 * kItems)), what + ": finite delta tracking");
+                ctx.kernel(program, "test_medium_transmittance")
+                    .arg(0, mb).arg(1, db).arg(2, r[0]).arg(3, r[1]).arg(4, 0.5f).arg(5, 5.0f).arg(6, 7u).arg(7, tout).arg(8, kItems)
+                    .run(kItems);
+                check(finiteAll(tout.readVector<dev::float4>(kItems)), what + ": finite ratio tracking");
+                ctx.kernel(program, "test_medium_distance_pdf")
+                    .arg(0, mb).arg(1, db).arg(2, r[0]).arg(3, r[1]).arg(4, tb).arg(5, pout).arg(6, kItems).run(kItems);
+                for (float p : pout.readVector<float>(kItems)) check(std::isfinite(p) && p >= 0.0f, what + ": finite distance pdf");
+            }
+            if (m.type == MEDIUM_GRID) {
+                std::vector<dev::float4> pts;
+                for (uint32_t i = 0; i < kItems; ++i) {
+                    // Grid coordinates from -2 to n + 1 on each axis, every 5th on an integer point.
+                    float u = (float)i / kItems;
+                    dev::float4 p{-2.0f + u * (m.nx + 3), -2.0f + std::fmod(7.0f * u, 1.0f) * (m.ny + 3),
+                                  -2.0f + std::fmod(13.0f * u, 1.0f) * (m.nz + 3), 0};
+                    if (i % 5 == 0) p = {std::floor(p.x), std::floor(p.y), std::floor(p.z), 0};
+                    pts.push_back(p);
+                }
+                ocl::Buffer pb = ocl::Buffer::fromVector(ctx, pts), out(ctx, kItems * sizeof(float));
+                ctx.kernel(program, "test_medium_density").arg(0, mb).arg(1, db).arg(2, pb).arg(3, out).arg(4, kItems).run(kItems);
+                for (float v : out.readVector<float>(kItems)) check(std::isfinite(v) && v >= 0.0f, what + ": finite density");
+            }
+        }
+
+        Renderer r(ctx, s);
+        for (uint32_t mode : {MEDIA_SAMPLING_DELTA, MEDIA_SAMPLING_EQUIANGULAR, MEDIA_SAMPLING_MIS, MEDIA_SAMPLING_MARCH}) {
+            RenderOptions o;
+            o.spp = 2;
+            o.seed = 5;
+            o.mediaSampling = mode;
+            o.samplesPerLaunch = 1;
+            o.maxPixelSamplesPerLaunch = 10;
+            RenderStats stats;
+            Image img = r.render(o, stats);
+            std::string what = std::string(file) + " media_sampling " + std::to_string(mode);
+            check(stats.nonfinite == 0, what + ": " + std::to_string(stats.nonfinite) + " non-finite samples");
+            check(stats.rays > 0, what + ": rays traced");
+            double sum = 0;
+            for (float v : img.rgb) {
+                check(std::isfinite(v) && v >= 0.0f, what + ": finite, non-negative pixels");
+                sum += v;
+            }
+            check(sum > 0.0, what + ": some light reaches the camera");
+        }
+    }
+}
+
 }  // namespace
 }  // namespace kettle
 
@@ -309,14 +432,17 @@ int main(int argc, char** argv) {
     using namespace kettle;
     const std::vector<std::pair<std::string, std::function<void(ocl::Context&, const Scene&)>>> cases = {
         {"layout", caseLayout}, {"trace", caseTrace}, {"lights", caseLights}, {"bsdf", caseBsdf}, {"probes", caseProbes},
-        {"render", caseRender}};
+        {"render", caseRender}, {"media", caseMedia}};
     std::setvbuf(stdout, nullptr, _IOLBF, 0);  // keep stdout and stderr lines in order in the log
     if (argc < 3) {
-        std::fprintf(stderr, "usage: %s SCENE.pbrt CASE...   (cases: layout trace lights bsdf probes render)\n", argv[0]);
+        std::fprintf(stderr, "usage: %s SCENE.pbrt CASE...   (cases: layout trace lights bsdf probes render media)\n", argv[0]);
         return 2;
     }
     try {
         Scene scene = parseSceneFile(argv[1]);
+        std::string arg1 = argv[1];
+        size_t slash = arg1.find_last_of('/');
+        sceneDir = slash == std::string::npos ? "." : arg1.substr(0, slash);
         const char* choice = std::getenv("KETTLE_DEVICE");
         ocl::Context ctx(ocl::selectDevice(choice ? choice : ""));
         std::printf("kernel_cases: device %s / %s\n", ctx.device().platformName.c_str(), ctx.device().deviceName.c_str());

@@ -5,9 +5,11 @@
 #
 #   tests/oclgrind/run_oclgrind.sh BUILD_DIR [CASE ...]
 #
-# CASE: layout trace lights bsdf probes render (kettle_oclgrind_cases, small launches of every
-# test and probe kernel), cli (`kettle render` of tiny.pbrt), control (the negative control: a
-# copy of src/cl with an out-of-bounds read in kernels/trace.cl, which must be reported), and,
+# CASE: layout trace lights bsdf probes render media (kettle_oclgrind_cases, small launches of every
+# test and probe kernel; media: kernels/test_media.cl and tiny renders of tiny_fog.pbrt and
+# tiny_grid.pbrt in every --media-sampling mode), cli (`kettle render` of tiny.pbrt), control
+# (the negative control: a copy of src/cl with an out-of-bounds read in kernels/trace.cl, which
+# must be reported), and,
 # not by default, gtests (the three device gtests small enough for Oclgrind; they need
 # tests/device_fixture.h to leak its context, see the README). Default: all but gtests.
 # Exit 0: clean; 1: something was reported or failed; 2: usage or missing binaries; 77: skipped
@@ -19,13 +21,13 @@
 set -uo pipefail
 
 if [[ $# -lt 1 || ! -d "$1" ]]; then
-    echo "usage: $0 BUILD_DIR [layout|trace|lights|bsdf|probes|render|cli|control|gtests ...]" >&2
+    echo "usage: $0 BUILD_DIR [layout|trace|lights|bsdf|probes|render|media|cli|control|gtests ...]" >&2
     exit 2
 fi
 BUILD=$(cd "$1" && pwd)
 shift
 CASES=("$@")
-[[ ${#CASES[@]} -eq 0 ]] && CASES=(layout trace lights bsdf probes render cli control)
+[[ ${#CASES[@]} -eq 0 ]] && CASES=(layout trace lights bsdf probes render media cli control)
 
 if ! command -v oclgrind >/dev/null 2>&1; then
     echo "SKIP: oclgrind is not installed (Debian: apt-get install oclgrind); nothing was checked"
@@ -116,7 +118,7 @@ summary=()
 for c in "${CASES[@]}"; do
     start=$SECONDS
     case $c in
-        layout|trace|lights|bsdf|probes|render)
+        layout|trace|lights|bsdf|probes|render|media)
             run "$c" -- "$CASES_BIN" "$SCENE" "$c"
             ok=$?
             ;;

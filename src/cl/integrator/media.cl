@@ -11,7 +11,8 @@
 // every (t, w) and the sum is unbiased, though A and B/C sample t independently. The path
 // continues from B/C's collision (Cycles does the same); params->media_sampling picks the set:
 //   DELTA: B, C (pbrt-v4, Mitsuba 3);  EQUIANGULAR: A, C for point and triangle lights, B, C for
-//   the others (infinite and distant lights cannot be equi-angular sampled);  MIS: A, B, C.
+//   the others (infinite and distant lights cannot be equi-angular sampled);  MIS: A, B, C;
+//   MARCH: as EQUIANGULAR, with ray-marched transmittances (biased; for charts of that bias).
 // params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
 // (BSDF only), as on surfaces.
 #ifndef KETTLE_INTEGRATOR_MEDIA_CL
@@ -32,7 +33,8 @@ static inline MediaTechniques media_techniques(__global const RenderParams* p, u
     bool sample_lights = delta || p->mis_mode != MIS_BSDF_ONLY;
     MediaTechniques t;
     t.eq = sample_lights && positional && p->media_sampling != MEDIA_SAMPLING_DELTA;
-    t.dist = sample_lights && (!positional || p->media_sampling != MEDIA_SAMPLING_EQUIANGULAR);
+    bool eq_only = p->media_sampling == MEDIA_SAMPLING_EQUIANGULAR || p->media_sampling == MEDIA_SAMPLING_MARCH;
+    t.dist = sample_lights && (!positional || !eq_only);
     t.phase = !delta && p->mis_mode != MIS_LIGHT_ONLY;
     return t;
 }
@@ -108,7 +110,7 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     float w = media_power3(pdf_t * light_pdf, tech.dist ? p_dist * light_pdf : 0.0f,
                            (tech.phase && !point) ? p_dist * f : 0.0f);
     if (!(w > 0.0f)) return (float3)(0.0f);
-    float3 T_camera = medium_transmittance(sc->medium_density, m, seg->o, seg->d, seg->a, t, camera_rng);
+    float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, camera_rng);
     float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, shadow_rng, rays);
     return T_camera * T_light * sigma_s * radiance_over * (f * w / pdf_t);
 }

@@ -84,6 +84,15 @@ static inline bool scene_occluded(const SceneView* sc, float3 o, float3 d, float
     return true;  // a stack of interfaces too deep to follow: call it blocked
 }
 
+// The transmittance of medium m over [ta, tb] of the ray as the render's technique estimates it:
+// ratio tracking, or the ray marcher of MEDIA_SAMPLING_MARCH.
+static inline float3 scene_medium_transmittance(const SceneView* sc, const Medium* m, float3 o, float3 d, float ta,
+                                                float tb, Rng* r) {
+    if (sc->params->media_sampling == MEDIA_SAMPLING_MARCH)
+        return medium_transmittance_marched(sc->medium_density, m, o, d, ta, tb, sc->params->march_step, r);
+    return medium_transmittance(sc->medium_density, m, o, d, ta, tb, r);
+}
+
 // What reaches o from dist along d, per channel: 0 when something opaque is in the way, else the
 // transmittance of the media the ray crosses, starting in `medium` and changing at every
 // interface it passes. A scene without media takes scene_occluded's any-hit route.
@@ -99,7 +108,7 @@ static inline float3 scene_transmittance(const SceneView* sc, float3 o, float3 d
         float t_end = h.prim == ~0u ? tmax : h.t;
         if (medium != MEDIUM_NONE) {
             Medium m = sc->media[medium];
-            T *= medium_transmittance(sc->medium_density, &m, o, d, tmin, t_end, r);
+            T *= scene_medium_transmittance(sc, &m, o, d, tmin, t_end, r);
             if (!(max_component(T) > 0.0f)) return (float3)(0.0f);
         }
         if (h.prim == ~0u) return T;

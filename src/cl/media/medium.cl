@@ -25,7 +25,10 @@
 static inline float mean3(float3 v) { return (v.x + v.y + v.z) * (1.0f / 3.0f); }
 
 // Random-number streams of the media, apart from the bounce dimensions of common/rng.cl: each
-// path vertex has MEDIUM_STREAMS streams of 2^18 numbers (dimensions from 2^31 up).
+// path vertex has MEDIUM_STREAMS unbounded streams, each under a seed hashed from (seed, vertex,
+// stream). Not dimension offsets of the path's own stream: streams at dimensions 2^31 + k 2^18
+// came out correlated (a cloud's shadow rays biased by 0.4-1%, 7-11 standard errors, in
+// Media.PaddedAndCroppedGridsRenderTheSame; gone with hashed seeds).
 #define MEDIUM_STREAMS 4u
 #define MEDIUM_STREAM_TRACK 0u      // distance sampling along the path's ray
 #define MEDIUM_STREAM_CAMERA_T 1u   // transmittance to an equi-angular point on that ray
@@ -33,7 +36,8 @@ static inline float mean3(float3 v) { return (v.x + v.y + v.z) * (1.0f / 3.0f); 
 #define MEDIUM_STREAM_SHADOW 3u     // the shadow ray of the vertex (medium or surface)
 static inline Rng rng_medium_stream(const Rng* r, uint vertex, uint stream) {
     Rng s = *r;
-    s.dim = 0x80000000u | (((vertex * MEDIUM_STREAMS + stream) << 18) & 0x7fffffffu);
+    s.seed = rng_pcg4d((uint4)(r->seed, vertex, stream, 0x9e3779b9u)).x;
+    s.dim = 0u;
     return s;
 }
 
@@ -198,6 +202,26 @@ static inline float3 medium_transmittance(__global const float* density, const M
     return (float3)(0.0f);
 }
 
+// The ray marcher's transmittance over [ta, tb] (MEDIA_SAMPLING_MARCH): exp(-tau) of the optical
+// depth summed at steps of `step_voxels` grid units, offset by one jitter. Biased high.
+static inline float3 medium_transmittance_marched(__global const float* density, const Medium* m, float3 o, float3 d,
+                                                  float ta, float tb, float step_voxels, Rng* r) {
+    float jitter = rng_next(r);
+    float t0, t1;
+    if (m->type != MEDIUM_GRID) return medium_transmittance(density, m, o, d, ta, tb, r);  // exact anyway
+    if (!(tb > ta) || !medium_clip(m, o, d, tb, &t0, &t1)) return (float3)(1.0f);
+    t0 = fmax(t0, ta);
+    if (!(t1 > t0)) return (float3)(1.0f);
+    GridRay g = medium_grid_ray(m, o, d);
+    float span = (t1 - t0) * length(g.d);
+    uint n = (uint)clamp(ceil(span / fmax(step_voxels, 1e-3f)), 1.0f, (float)MEDIUM_MAX_STEPS);
+    float h = (t1 - t0) / (float)n;
+    float tau = 0.0f;
+    for (uint i = 0; i < n; ++i) tau += medium_grid_density(density, m, g.o + (t0 + (i + jitter) * h) * g.d);
+    float3 st = m->sigma_a.xyz + m->sigma_s.xyz;
+    return exp(-st * (tau * h));
+}
+
 // The density with which delta tracking (medium_sample_distance) puts a real collision at t on
 // [0, tmax] (sub-normalised: what passes carries the rest), in the grey medium of mean
 // coefficients: mean(sigma_t)(t) exp(-int_0^t mean(sigma_t)). Exact for a homogeneous medium;
@@ -209,7 +233,9 @@ static inline float medium_distance_pdf(__global const float* density, const Med
         return st > 0.0f ? st * exp(-st * t) : 0.0f;
     }
     float t0, t1;
-    if (!medium_clip(m, o, d, t, &t0, &t1)) return 0.0f;
+    // t1 < t: t lies beyond the box, where tracking never collides (the trilinear density may not
+    // have reached 0 there: a uniformgrid's box ends half a voxel before it does).
+    if (!medium_clip(m, o, d, t, &t0, &t1) || t1 < t) return 0.0f;
     GridRay g = medium_grid_ray(m, o, d);
     float per_voxel = length(g.d);  // grid units per unit t
     float st_unit = mean3(m->sigma_a.xyz + m->sigma_s.xyz);

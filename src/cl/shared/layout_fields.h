@@ -33,7 +33,7 @@
     OFFSET(RenderParams, filter_integral_x) OFFSET(RenderParams, filter_integral_y)              \
     OFFSET(RenderParams, glint_footprint_scale) OFFSET(RenderParams, glint_footprint_mode)       \
     OFFSET(RenderParams, camera_medium) OFFSET(RenderParams, medium_count)                       \
-    OFFSET(RenderParams, media_sampling)                                                         \
+    OFFSET(RenderParams, media_sampling) OFFSET(RenderParams, march_step)                        \
     SIZE(RayRecord) OFFSET(RayRecord, direction)                                                 \
     SIZE(HitRecord) OFFSET(HitRecord, prim) OFFSET(HitRecord, b2)
 

@@ -210,12 +210,16 @@ typedef struct {
     uint camera_medium;           // the medium the camera sits in, or MEDIUM_NONE
     uint medium_count;            // 0: no media (the integrator skips every medium step)
     uint media_sampling;          // MEDIA_SAMPLING_*: which techniques reach lights from media
-    uint pad_media;
+    float march_step;             // MEDIA_SAMPLING_MARCH: the ray marcher's step, in voxels
 } RenderParams;
 
 #define MEDIA_SAMPLING_DELTA 0u        // distance sampling (delta tracking) only: pbrt-v4, Mitsuba 3
 #define MEDIA_SAMPLING_EQUIANGULAR 1u  // equi-angular for point and area lights (distance for the others)
 #define MEDIA_SAMPLING_MIS 2u          // both, power heuristic (the default)
+// The original seed's biased estimator, for charts of its bias: EQUIANGULAR's techniques with
+// every transmittance of a grid by a fixed-step ray march (jittered once per ray) instead of
+// ratio tracking. exp of an unbiased optical depth is biased high (Jensen).
+#define MEDIA_SAMPLING_MARCH 3u
 
 #define GLINT_FOOTPRINT_FULL 0u  // covariance from both differentials
 #define GLINT_FOOTPRINT_AXES 1u  // the seed's two-axis approximation

@@ -62,6 +62,7 @@ struct RenderArgs {
     std::string glintFootprint = "full";
     int glintFootprintSpp = 0;
     std::string mediaSampling = "mis";
+    float marchStep = 1.0f;
 };
 
 int runRender(const RenderArgs& args) {
@@ -109,7 +110,9 @@ int runRender(const RenderArgs& args) {
     opt.glintFootprintSpp = args.glintFootprintSpp;
     opt.mediaSampling = args.mediaSampling == "delta"         ? MEDIA_SAMPLING_DELTA
                         : args.mediaSampling == "equiangular" ? MEDIA_SAMPLING_EQUIANGULAR
+                        : args.mediaSampling == "march"       ? MEDIA_SAMPLING_MARCH
                                                               : MEDIA_SAMPLING_MIS;
+    opt.marchStep = args.marchStep;
     opt.checkpointSeconds = args.checkpointSeconds;
     opt.onCheckpoint = [&](const kettle::FilmState& film) {
         kettle::writeCheckpoint(checkpoint, film);
@@ -223,8 +226,11 @@ int main(int argc, char** argv) {
     render->add_option("--media-sampling", r.mediaSampling,
                        "How media reach the lights: mis (default: equi-angular, distance and phase sampling, power "
                        "heuristic), equiangular (equi-angular for point and area lights), delta (distance sampling by "
-                       "delta tracking only, as pbrt-v4 and Mitsuba 3)")
-        ->check(CLI::IsMember({"mis", "equiangular", "delta"}));
+                       "delta tracking only, as pbrt-v4 and Mitsuba 3), march (equiangular with grid transmittances "
+                       "by a fixed-step ray march: the original seed's biased estimator, for bias charts)")
+        ->check(CLI::IsMember({"mis", "equiangular", "delta", "march"}));
+    render->add_option("--march-step", r.marchStep, "--media-sampling march: the ray marcher's step in voxels (default 1)")
+        ->check(CLI::Range(1e-3f, 1e3f));
     render->add_option("--tonemap", r.toneCurve, "PNG only: clamp (default, as pbrt), reinhard, aces")
         ->check(CLI::IsMember({"clamp", "reinhard", "aces"}));
     render->add_option("--exposure", r.exposure, "PNG only: scale by 2^EV before the tone map");

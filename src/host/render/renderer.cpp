@@ -161,6 +161,7 @@ dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays
     p.medium_count = (uint32_t)arrays.media.size();
     p.camera_medium = arrays.cameraMedium;
     p.media_sampling = MEDIA_SAMPLING_MIS;
+    p.march_step = 1.0f;
 
     const SceneFilter& f = scene.filter;
     p.filter_type = f.type == SceneFilter::Type::Box ? FILTER_BOX : FILTER_GAUSSIAN;
@@ -212,6 +213,7 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
     params.seed = options.seed;
     params.mis_mode = options.misMode;
     params.media_sampling = options.mediaSampling;
+    params.march_step = options.marchStep;
     params.glint_footprint_mode = options.glintFootprintMode;
     if (options.glintFootprintSpp > 0) params.glint_footprint_scale = 1.0f / (12.0f * (float)options.glintFootprintSpp);
     const size_t pixels = (size_t)params.width * params.height;
