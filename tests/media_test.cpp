@@ -155,6 +155,33 @@ TEST(Media, SingleScatteringFromTriangleLightMatchesReference) {
     }
 }
 
+// A ray that leaves all geometry inside an unbounded medium: no wall, t to infinity (the
+// equi-angular segment [0, inf), tracking with no end but the medium's own), against the
+// reference over a segment long enough that the rest is below e^-100.
+TEST(Media, UnboundedMediumToInfinityMatchesReference) {
+    const float sigmaT = 0.5f, sigmaS = 0.35f;
+    const glm::vec3 c(0.6f, 1.3f, -0.4f);
+    Scene s = singleScatterScene(4.0f, sigmaT, sigmaS, 0.3f);
+    s.meshes.clear();  // no wall
+    addLight(s, SceneLight::Type::Point, glm::vec3(3.0f), c);
+    reference::PointLightSetup ref;
+    ref.w = {0, 1, 0};
+    ref.L = 200.0 / sigmaT;
+    ref.c = {c.x, c.y, c.z};
+    ref.I = 3.0;
+    ref.sigma_s = sigmaS;
+    ref.sigma_t = sigmaT;
+    ref.g = 0.3;
+    const double exact = reference::singleScatterPointLight(ref);
+    uint32_t seed = 900;
+    for (uint32_t t : kTechniques) {
+        Estimate e = imageMean(render(s, 4096, seed++, MIS_BOTH, t));
+        SCOPED_TRACE(techniqueName(t));
+        EXPECT_LT(std::abs(e.mean - exact), 4.0 * e.se) << "kettle " << e.mean << " +- " << e.se << ", exact " << exact;
+        EXPECT_LT(e.se, 0.05 * exact);
+    }
+}
+
 // Without extinction to speak of (sigma_t L = 4e-4), an isotropic phase and nothing in the way,
 // the equi-angular estimate sigma_s f_p I T T theta_d / D is the same for every sample.
 TEST(Media, EquiangularHasZeroVarianceWithoutExtinction) {
