@@ -521,10 +521,10 @@ TEST(MediaSampling, DeltaTrackingHomogeneousGrey) {
 // 2 max(sigma_t): per channel c, E[weight_c 1{pass}] = e^{-sigma_t,c tmax} (the mean weight of
 // pass-through events times their probability) and E[weight_c 1{collision}] =
 // sigma_s,c / sigma_t,c (1 - e^{-sigma_t,c tmax}), each within 4 SE; the collision distances
-// follow the density of the grey medium of mean coefficients (medium.cl's spectral tracking),
-// sigma e^{-sigma t} with sigma = mean(sigma_t) (chi-square, the majorant x1 run); the kernel's
-// medium_distance_pdf is that density (relative 1e-5), and integrated over each bin (Simpson) it
-// matches the empirical collision counts (chi-square, the x2 run).
+// follow medium_sample_homogeneous's density, the channels' exponentials averaged,
+// mean_c sigma_c e^{-sigma_c t} (chi-square, the majorant x1 run; a homogeneous medium ignores
+// the majorant); the kernel's medium_distance_pdf is that density (relative 1e-5), and integrated
+// over each bin (Simpson) it matches the empirical collision counts (chi-square, the x2 run).
 TEST(MediaSampling, DeltaTrackingChromaticWeights) {
     ocl::Context& ctx = test::deviceContext();
     const uint32_t N = 1000000;
@@ -532,7 +532,10 @@ TEST(MediaSampling, DeltaTrackingChromaticWeights) {
     const glm::vec3 o(0.0f), d(0.0f, 0.0f, 1.0f);
     const glm::vec3 sa(0.2f, 0.5f, 1.0f), ss(0.8f, 0.3f, 0.6f);
     const glm::dvec3 st = glm::dvec3(sa) + glm::dvec3(ss);
-    const double stMean = (st.x + st.y + st.z) / 3.0;
+    auto density = [&](double t) {
+        return (st.x * std::exp(-st.x * t) + st.y * std::exp(-st.y * t) + st.z * std::exp(-st.z * t)) / 3.0;
+    };
+    auto cdfOf = [&](double t) { return 1.0 - (std::exp(-st.x * t) + std::exp(-st.y * t) + std::exp(-st.z * t)) / 3.0; };
     uint32_t seed = 90;
     for (float scale : {1.0f, 2.0f}) {
         SCOPED_TRACE("majorant x" + std::to_string(scale));
@@ -552,8 +555,8 @@ TEST(MediaSampling, DeltaTrackingChromaticWeights) {
         }
         const int bins = 40;
         if (scale == 1.0f) {
-            test::Chi2Result r = collisionChi2(s, N, 0.0, tmax, bins, [&](double t) { return 1.0 - std::exp(-stMean * t); });
-            EXPECT_GT(r.pValue, kAlpha) << "chi2 against the mean-coefficient density: " << r.statistic << " dof " << r.dof;
+            test::Chi2Result r = collisionChi2(s, N, 0.0, tmax, bins, cdfOf);
+            EXPECT_GT(r.pValue, kAlpha) << "chi2 against the channel-averaged density: " << r.statistic << " dof " << r.dof;
         } else {
             // The kernel's medium_distance_pdf, Simpson on 8 intervals per bin, as the expected counts.
             const int sub = 8;
@@ -562,7 +565,7 @@ TEST(MediaSampling, DeltaTrackingChromaticWeights) {
             for (int i = 0; i <= bins * sub; ++i) ts.push_back((float)(i * w / sub));
             std::vector<float> pdf = distancePdf(ctx, h, o, d, ts);
             for (size_t i = 0; i < ts.size(); ++i)
-                EXPECT_NEAR(pdf[i] / (stMean * std::exp(-stMean * ts[i])), 1.0, 1e-5) << "t " << ts[i];
+                EXPECT_NEAR(pdf[i] / density(ts[i]), 1.0, 1e-5) << "t " << ts[i];
             double cum = 0;
             std::vector<double> cdf{0.0};
             // Simpson over pairs of intervals: nodes i0, i0 + 1, i0 + 2 (sub is even).

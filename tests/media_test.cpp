@@ -256,6 +256,29 @@ TEST(Media, PureAbsorberTransmitsExpOfChord) {
     }
 }
 
+// A strongly coloured absorber (tea: sigma_a = (0.05, 0.5, 3) over the 4 units to the emitter):
+// the mean is exp(-sigma_a 4) per channel, and one sample's standard deviation stays below 1.5
+// (the channel-averaged distance sampling bounds weights by 3; deciding by the mean coefficient,
+// as the first cut did, gave 41 for red, found in review).
+TEST(Media, ColouredAbsorberHasBoundedVariance) {
+    Scene s = parseSceneString(absorberScene("MakeNamedMedium \"m\" \"string type\" \"homogeneous\" "
+                                             "\"rgb sigma_a\" [0.05 0.5 3] \"rgb sigma_s\" [0 0 0]"),
+                               "tea.pbrt");
+    const double sigma[3] = {0.05, 0.5, 3.0};
+    uint32_t seed = 350;
+    for (uint32_t t : kTechniques) {
+        Image img = render(s, 1024, seed++, MIS_BOTH, t);
+        for (int c = 0; c < 3; ++c) {
+            Estimate e = imageMean(img, c);
+            double expected = std::exp(-4.0 * sigma[c]);
+            SCOPED_TRACE(std::string(techniqueName(t)) + " channel " + std::to_string(c));
+            EXPECT_LT(std::abs(e.mean - expected), 4.0 * e.se + 1e-7) << e.mean << " +- " << e.se << " vs " << expected;
+            for (size_t i = c; i < img.rgb.size(); i += 3)
+                EXPECT_LT(std::sqrt(double(img.varianceRgb[i]) * img.spp), 1.5);
+        }
+    }
+}
+
 // A linear density ramp on a grid, sigma(x) = 0.5 + 2 x at the cell centres of 8 cells over the
 // unit box: trilinear interpolation is exact between the first and last sample planes, and the
 // half-cell margins fall linearly to half the edge samples, so the optical depth along the axis is
@@ -312,6 +335,31 @@ TEST(Media, LinearDensityRampGivesExactOpticalDepth) {
     const double expected = std::exp(-2.0 * tau);
     EXPECT_LT(std::abs(e.mean - expected), 4.0 * e.se) << e.mean << " +- " << e.se << " vs " << expected;
     EXPECT_LT(e.se, 0.03 * expected);
+}
+
+// Empty space next to a dense voxel: with one majorant for the whole grid, a walk through the
+// empty half crossed 2e6 tentative collisions per unit, hit MEDIUM_MAX_STEPS and came out black
+// (found in review); the majorant cells skip it. An 8 x 1 x 1 grid with all its density in the
+// first voxel; the camera looks along +y through x = 0.9, where the density is 0: T = 1, by delta
+// tracking (camera) and ratio tracking (the shadow rays of a lit wall behind).
+TEST(Media, MajorantCellsSkipEmptySpaceBesideADenseVoxel) {
+    const std::string scene =
+        "MakeNamedMedium \"m\" \"string type\" \"uniformgrid\" \"rgb sigma_a\" [1 1 1] \"rgb sigma_s\" [1 1 1] "
+        "\"integer nx\" 8 \"integer ny\" 1 \"integer nz\" 1 \"float density\" [1e6 0 0 0 0 0 0 0]\n"
+        "MediumInterface \"\" \"m\"\n"
+        "LookAt 0.9 -1 0.5  0.9 3 0.5  0 0 1\nCamera \"perspective\" \"float fov\" 0.001\n"
+        "Film \"rgb\" \"integer xresolution\" 2 \"integer yresolution\" 2\nIntegrator \"volpath\" \"integer maxdepth\" 1\n"
+        "WorldBegin\nMediumInterface \"\" \"\"\n"
+        "LightSource \"distant\" \"point3 from\" [0.9 -10 0.5] \"point3 to\" [0.9 3 0.5] \"rgb L\" [3.14159265 3.14159265 3.14159265]\n"
+        "Material \"diffuse\" \"rgb reflectance\" [1 1 1]\n"
+        "Shape \"trianglemesh\" \"point3 P\" [-50 3 -50  50 3 -50  50 3 50  -50 3 50] \"integer indices\" [0 1 2 0 2 3]\n";
+    Scene s = parseSceneString(scene, "dense-voxel.pbrt");
+    for (uint32_t t : kTechniques) {
+        Image img = render(s, 16, 950 + t, MIS_BOTH, t);
+        Estimate e = imageMean(img);
+        SCOPED_TRACE(techniqueName(t));
+        EXPECT_NEAR(e.mean, 1.0, 1e-4);
+    }
 }
 
 // White furnace: a sphere of radius 1 filled with a scattering-only grid medium (albedo 1,

@@ -130,6 +130,10 @@ TEST(MediaParser, BadMediaNameFileLineAndWhat) {
     EXPECT_TRUE(failsAt(grid + "\"float density\" [0]", "e.pbrt:1:35", "is empty: every density is 0"));
     EXPECT_TRUE(failsAt(grid + "\"integer nx\" 100000 \"integer ny\" 100000 \"float density\" [1]", "e.pbrt:1:35",
                         "100000x100000x1 voxels; kettle takes at most"));
+    // A product that wraps around 2^64 to 1024 (found in review: it parsed, then the kernel read
+    // far outside the buffer).
+    EXPECT_TRUE(failsAt(grid + "\"integer nx\" 9110917 \"integer ny\" 1977232205 \"integer nz\" 1024 \"float density\" [1]",
+                        "e.pbrt:1:35", "9110917x1977232205x1024 voxels; kettle takes at most"));
     EXPECT_TRUE(failsAt(grid + "\"float density\" [1] \"point3 p1\" [0 1 1]", "e.pbrt:1:35", "the grid's box is empty"));
     const std::string vdb = "MakeNamedMedium \"v\" \"string type\" \"nanovdb\" ";
     EXPECT_TRUE(failsAt(vdb, "e.pbrt:1:35", "needs a \"string filename\""));

@@ -2,10 +2,13 @@
 // grid), distance sampling by delta tracking, transmittance by ratio tracking, and the
 // deterministic distance pdf the MIS weights use. shared/types.h (Medium) has the conventions.
 //
-// Chromatic media: tracking decides with the mean of the rgb coefficients and carries the ratio
+// Chromatic media: a homogeneous medium samples one channel's exponential (medium_sample_
+// homogeneous). Grid tracking decides with the mean of the rgb coefficients and carries the ratio
 // of the rgb ones in its weight (spectral tracking with the average as the hero, Kutz et al.
-// 2017). A real collision at t then has the density mean(sigma_t)(t) exp(-int mean(sigma_t)):
-// that of analogue tracking in the grey medium of mean coefficients (medium_distance_pdf).
+// 2017): a real collision at t then has the density mean(sigma_t)(t) exp(-int mean(sigma_t)), that
+// of analogue tracking in the grey medium of mean coefficients (medium_distance_pdf). Its null
+// weights exceed 1 in weakly extinguishing channels, so strongly coloured grids are noisy (grey
+// steam is not); pbrt-v4's hero wavelength with spectral MIS would bound them.
 #ifndef KETTLE_MEDIA_MEDIUM_CL
 #define KETTLE_MEDIA_MEDIUM_CL
 
@@ -128,13 +131,131 @@ static inline void medium_coefficients(__global const float* density, const Medi
     *sigma_s = m->sigma_s.xyz * scale;
 }
 
+// The majorant cells a ray crosses, in order (a 3D DDA in grid coordinates): each step gives the
+// ray's interval [ta, tb] in the cell and the cell's majorant. Tracking restarts its exponential
+// at every cell boundary, which the exponential's memorylessness allows. A grid without cells
+// (mx = 0) is one cell with the medium's majorant.
+typedef struct {
+    float t, t_end;
+    float3 t_next, t_delta;
+    int3 cell, step;
+    bool done;
+} MajorantWalk;
+
+static inline MajorantWalk majorant_walk_start(const Medium* m, const GridRay* g, float t0, float t1) {
+    MajorantWalk w;
+    w.t = t0;
+    w.t_end = t1;
+    w.done = !(t1 > t0);
+    w.cell = (int3)(0);
+    w.step = (int3)(0);
+    w.t_next = (float3)(INFINITY);
+    w.t_delta = (float3)(INFINITY);
+    if (m->mx == 0u || w.done) return w;
+    float3 p = g->o + t0 * g->d;
+    float size = m->cell_size;
+    float3 c = floor((p - m->grid_lo.xyz) / size);
+    if (!all_finite3(c)) {
+        w.done = true;
+        return w;
+    }
+    // Rounding at the box's faces can put the entry point a hair outside: clamp into the grid.
+    c = fmin(fmax(c, (float3)(0.0f)), (float3)((float)m->mx - 1.0f, (float)m->my - 1.0f, (float)m->mz - 1.0f));
+    w.cell = convert_int3(c);
+    float pp[3] = {p.x, p.y, p.z}, dd[3] = {g->d.x, g->d.y, g->d.z}, cc[3] = {c.x, c.y, c.z};
+    float lo[3] = {m->grid_lo.x, m->grid_lo.y, m->grid_lo.z};
+    float tn[3], td[3];
+    int st[3];
+    for (int a = 0; a < 3; ++a) {
+        if (dd[a] > 0.0f) {
+            tn[a] = t0 + (lo[a] + (cc[a] + 1.0f) * size - pp[a]) / dd[a];
+            td[a] = size / dd[a];
+            st[a] = 1;
+        } else if (dd[a] < 0.0f) {
+            tn[a] = t0 + (lo[a] + cc[a] * size - pp[a]) / dd[a];
+            td[a] = -size / dd[a];
+            st[a] = -1;
+        } else {
+            tn[a] = INFINITY;
+            td[a] = INFINITY;
+            st[a] = 0;
+        }
+    }
+    w.t_next = (float3)(tn[0], tn[1], tn[2]);
+    w.t_delta = (float3)(td[0], td[1], td[2]);
+    w.step = (int3)(st[0], st[1], st[2]);
+    return w;
+}
+
+// The next cell: false once the walk has passed t_end.
+static inline bool majorant_walk_next(__global const float* density, const Medium* m, MajorantWalk* w, float* ta,
+                                      float* tb, float* mu) {
+    if (w->done) return false;
+    *ta = w->t;
+    if (m->mx == 0u) {
+        *tb = w->t_end;
+        *mu = m->majorant;
+        w->done = true;
+        return true;
+    }
+    *mu = density[m->majorant_offset + ((size_t)w->cell.z * m->my + (size_t)w->cell.y) * m->mx + (size_t)w->cell.x];
+    float next = fmin(w->t_next.x, fmin(w->t_next.y, w->t_next.z));
+    *tb = fmax(*ta, fmin(next, w->t_end));
+    w->t = *tb;
+    if (!(next < w->t_end)) {
+        w->done = true;
+        return true;
+    }
+    // Step across the nearest face (one axis; ties take the next call, an empty interval).
+    if (w->t_next.x == next) {
+        w->cell.x += w->step.x;
+        w->t_next.x += w->t_delta.x;
+    } else if (w->t_next.y == next) {
+        w->cell.y += w->step.y;
+        w->t_next.y += w->t_delta.y;
+    } else {
+        w->cell.z += w->step.z;
+        w->t_next.z += w->t_delta.z;
+    }
+    if (w->cell.x < 0 || w->cell.y < 0 || w->cell.z < 0 || w->cell.x >= (int)m->mx || w->cell.y >= (int)m->my ||
+        w->cell.z >= (int)m->mz)
+        w->done = true;
+    return true;
+}
+
 typedef struct {
     bool scattered;  // a real collision at t (else the ray passed to tmax)
     float t;
     float3 weight;   // multiplies the path throughput (zero: absorbed)
 } MediumEvent;
 
-// Delta tracking along [0, tmax]: with probability mean(sigma_t) / majorant a tentative collision
+// exp(-sigma_t len) per channel, 1 (not NaN) where sigma_t is 0 and len infinite.
+static inline float3 medium_exp_depth(float3 st, float len) {
+    return (float3)(st.x > 0.0f ? exp(-st.x * len) : 1.0f, st.y > 0.0f ? exp(-st.y * len) : 1.0f,
+                    st.z > 0.0f ? exp(-st.z * len) : 1.0f);
+}
+
+// A homogeneous medium's distance, analytically: t from one channel's exponential, the channel
+// chosen uniformly, so the density is the mean of the channels' sigma_t e^(-sigma_t t) (one-sample
+// MIS over the channels, balance heuristic). The weights sigma_s T / mean(sigma_t T) and
+// T / mean(T) stay below 3: a strongly coloured medium (tea) costs no more than a grey one, where
+// deciding by the mean coefficient (as grids do) multiplies null-collision weights above 1.
+static inline MediumEvent medium_sample_homogeneous(const Medium* m, float tmax, Rng* r) {
+    MediumEvent ev;
+    float3 st = m->sigma_a.xyz + m->sigma_s.xyz;
+    float u = rng_next(r), uc = rng_next(r);
+    float sc = uc < (1.0f / 3.0f) ? st.x : uc < (2.0f / 3.0f) ? st.y : st.z;
+    float t = sc > 0.0f ? -log(1.0f - u) / sc : INFINITY;
+    ev.scattered = t < tmax;
+    ev.t = ev.scattered ? t : tmax;
+    float3 T = medium_exp_depth(st, ev.t);
+    float p = ev.scattered ? mean3(st * T) : mean3(T);
+    float3 w = ev.scattered ? m->sigma_s.xyz * T : T;
+    ev.weight = p > 0.0f ? w / p : (float3)(0.0f);
+    return ev;
+}
+
+// Delta tracking along [0, tmax] (grids): with probability mean(sigma_t) / majorant a tentative collision
 // is real and scatters with weight sigma_s / mean(sigma_t) (the albedo; absorption lives in the
 // weight, not in a terminated path), else it is null with weight sigma_n / mean(sigma_n).
 static inline MediumEvent medium_sample_distance(__global const float* density, const Medium* m, float3 o, float3 d,
@@ -143,27 +264,36 @@ static inline MediumEvent medium_sample_distance(__global const float* density, 
     ev.scattered = false;
     ev.t = tmax;
     ev.weight = (float3)(1.0f);
+    if (m->type != MEDIUM_GRID) return medium_sample_homogeneous(m, tmax, r);
     float t0, t1;
-    float mu = m->majorant;
-    if (!(mu > 0.0f) || !medium_clip(m, o, d, tmax, &t0, &t1)) return ev;
+    if (!(m->majorant > 0.0f) || !medium_clip(m, o, d, tmax, &t0, &t1)) return ev;
     GridRay g = medium_grid_ray(m, o, d);
-    float t = t0;
-    for (uint step = 0; step < MEDIUM_MAX_STEPS; ++step) {
-        t -= log(1.0f - rng_next(r)) / mu;
-        if (!(t < t1)) return ev;
-        float3 sa, ss;
-        medium_coefficients(density, m, &g, t, &sa, &ss);
-        float3 st = sa + ss;
-        float real = mean3(st);
-        if (rng_next(r) * mu < real) {
-            ev.scattered = true;
-            ev.t = t;
-            ev.weight *= ss / real;
-            return ev;
+    MajorantWalk walk = majorant_walk_start(m, &g, t0, t1);
+    float ta, tb, mu;
+    uint steps = 0;
+    while (majorant_walk_next(density, m, &walk, &ta, &tb, &mu)) {
+        if (!(mu > 0.0f)) continue;  // empty cell
+        float t = ta;
+        while (true) {
+            t -= log(1.0f - rng_next(r)) / mu;
+            if (!(t < tb)) break;
+            if (++steps > MEDIUM_MAX_STEPS) {
+                ev.weight = (float3)(0.0f);  // out of steps: bounded time over an unbiased answer
+                return ev;
+            }
+            float3 sa, ss;
+            medium_coefficients(density, m, &g, t, &sa, &ss);
+            float3 st = sa + ss;
+            float real = mean3(st);
+            if (rng_next(r) * mu < real) {
+                ev.scattered = true;
+                ev.t = t;
+                ev.weight *= ss / real;
+                return ev;
+            }
+            ev.weight *= ((float3)(mu) - st) / (mu - real);
         }
-        ev.weight *= ((float3)(mu) - st) / (mu - real);
     }
-    ev.weight = (float3)(0.0f);  // out of steps: bounded time over an unbiased answer
     return ev;
 }
 
@@ -172,34 +302,34 @@ static inline MediumEvent medium_sample_distance(__global const float* density, 
 static inline float3 medium_transmittance(__global const float* density, const Medium* m, float3 o, float3 d,
                                           float ta, float tb, Rng* r) {
     if (!(tb > ta)) return (float3)(1.0f);
-    if (m->type != MEDIUM_GRID) {
-        float3 st = m->sigma_a.xyz + m->sigma_s.xyz;
-        float len = tb - ta;
-        // exp(-0 * inf) is 1 here, not NaN: a channel without extinction transmits everything.
-        return (float3)(st.x > 0.0f ? exp(-st.x * len) : 1.0f, st.y > 0.0f ? exp(-st.y * len) : 1.0f,
-                        st.z > 0.0f ? exp(-st.z * len) : 1.0f);
-    }
+    if (m->type != MEDIUM_GRID) return medium_exp_depth(m->sigma_a.xyz + m->sigma_s.xyz, tb - ta);
     float t0, t1;
-    float mu = m->majorant;
-    if (!(mu > 0.0f) || !medium_clip(m, o, d, tb, &t0, &t1)) return (float3)(1.0f);
+    if (!(m->majorant > 0.0f) || !medium_clip(m, o, d, tb, &t0, &t1)) return (float3)(1.0f);
     t0 = fmax(t0, ta);
     if (!(t1 > t0)) return (float3)(1.0f);
     GridRay g = medium_grid_ray(m, o, d);
+    MajorantWalk walk = majorant_walk_start(m, &g, t0, t1);
     float3 T = (float3)(1.0f);
-    float t = t0;
-    for (uint step = 0; step < MEDIUM_MAX_STEPS; ++step) {
-        t -= log(1.0f - rng_next(r)) / mu;
-        if (!(t < t1)) return T;
-        float3 sa, ss;
-        medium_coefficients(density, m, &g, t, &sa, &ss);
-        T *= (float3)(1.0f) - (sa + ss) / mu;
-        float q = max_component(T);
-        if (q < MEDIUM_RATIO_RR_THRESHOLD) {
-            if (!(rng_next(r) < q)) return (float3)(0.0f);
-            T /= q;
+    float ca, cb, mu;
+    uint steps = 0;
+    while (majorant_walk_next(density, m, &walk, &ca, &cb, &mu)) {
+        if (!(mu > 0.0f)) continue;  // empty cell
+        float t = ca;
+        while (true) {
+            t -= log(1.0f - rng_next(r)) / mu;
+            if (!(t < cb)) break;
+            if (++steps > MEDIUM_MAX_STEPS) return (float3)(0.0f);
+            float3 sa, ss;
+            medium_coefficients(density, m, &g, t, &sa, &ss);
+            T *= (float3)(1.0f) - (sa + ss) / mu;
+            float q = max_component(T);
+            if (q < MEDIUM_RATIO_RR_THRESHOLD) {
+                if (!(rng_next(r) < q)) return (float3)(0.0f);
+                T /= q;
+            }
         }
     }
-    return (float3)(0.0f);
+    return T;
 }
 
 // The ray marcher's transmittance over [ta, tb] (MEDIA_SAMPLING_MARCH): exp(-tau) of the optical
@@ -214,7 +344,8 @@ static inline float3 medium_transmittance_marched(__global const float* density,
     if (!(t1 > t0)) return (float3)(1.0f);
     GridRay g = medium_grid_ray(m, o, d);
     float span = (t1 - t0) * length(g.d);
-    uint n = (uint)clamp(ceil(span / fmax(step_voxels, 1e-3f)), 1.0f, (float)MEDIUM_MAX_STEPS);
+    // fmin(fmax()) and not clamp: a NaN span (0 * inf) must not reach the conversion.
+    uint n = (uint)fmin(fmax(ceil(span / fmax(step_voxels, 1e-3f)), 1.0f), (float)MEDIUM_MAX_STEPS);
     float h = (t1 - t0) / (float)n;
     float tau = 0.0f;
     for (uint i = 0; i < n; ++i) tau += medium_grid_density(density, m, g.o + (t0 + (i + jitter) * h) * g.d);
@@ -229,8 +360,8 @@ static inline float3 medium_transmittance_marched(__global const float* density,
 // so the MIS weights that use it still sum to one at every point.
 static inline float medium_distance_pdf(__global const float* density, const Medium* m, float3 o, float3 d, float t) {
     if (m->type != MEDIUM_GRID) {
-        float st = mean3(m->sigma_a.xyz + m->sigma_s.xyz);
-        return st > 0.0f ? st * exp(-st * t) : 0.0f;
+        float3 st = m->sigma_a.xyz + m->sigma_s.xyz;
+        return mean3(st * medium_exp_depth(st, t));  // medium_sample_homogeneous's density
     }
     float t0, t1;
     // t1 < t: t lies beyond the box, where tracking never collides (the trilinear density may not
@@ -240,7 +371,7 @@ static inline float medium_distance_pdf(__global const float* density, const Med
     float per_voxel = length(g.d);  // grid units per unit t
     float st_unit = mean3(m->sigma_a.xyz + m->sigma_s.xyz);
     float span = (t1 - t0) * per_voxel;
-    uint n = (uint)clamp(ceil(span / MEDIUM_PDF_STEP_VOXELS), 1.0f, (float)MEDIUM_PDF_MAX_STEPS);
+    uint n = (uint)fmin(fmax(ceil(span / MEDIUM_PDF_STEP_VOXELS), 1.0f), (float)MEDIUM_PDF_MAX_STEPS);
     float h = (t1 - t0) / (float)n;
     float tau = 0.0f;
     for (uint i = 0; i < n; ++i) tau += medium_grid_density(density, m, g.o + (t0 + (i + 0.5f) * h) * g.d);

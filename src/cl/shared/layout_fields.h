@@ -18,7 +18,8 @@
     OFFSET(Light, select_pdf) OFFSET(Light, area)                                                \
     SIZE(Medium) OFFSET(Medium, sigma_s) OFFSET(Medium, grid_from_world) OFFSET(Medium, grid_lo)  \
     OFFSET(Medium, grid_hi) OFFSET(Medium, type) OFFSET(Medium, g) OFFSET(Medium, majorant)      \
-    OFFSET(Medium, density_offset) OFFSET(Medium, nz)                                           \
+    OFFSET(Medium, density_offset) OFFSET(Medium, nz) OFFSET(Medium, majorant_offset)           \
+    OFFSET(Medium, mz) OFFSET(Medium, cell_size)                                                \
     SIZE(TextureInfo) OFFSET(TextureInfo, width) OFFSET(TextureInfo, uscale)                     \
     OFFSET(TextureInfo, vdelta)                                                                  \
     SIZE(RenderParams) OFFSET(RenderParams, camera_right) OFFSET(RenderParams, env_radiance)     \

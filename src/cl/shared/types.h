@@ -123,8 +123,16 @@ typedef struct {
     float majorant;   // an upper bound of max(sigma_t) over the medium (delta tracking)
     uint density_offset;  // grid: first sample in medium_density
     uint nx, ny, nz;  // grid: samples per axis, x fastest
-    uint pad0;
+    uint majorant_offset;  // grid with mx > 0: its majorant cells in medium_density, x fastest:
+                           // cell (i, j, k) bounds sigma_t over grid coordinates
+                           // grid_lo + [i, i + 1) x [j, j + 1) x [k, k + 1) times cell_size
+    uint mx, my, mz;  // majorant cells per axis (0: one cell, `majorant`, over the whole box)
+    float cell_size;  // grid units per majorant cell (MEDIUM_MAJORANT_CELL)
+    uint pad0, pad1, pad2, pad3;
 } Medium;
+// Voxels per side of a majorant cell: fine enough to skip a plume's empty space, coarse enough
+// that a walk crosses few cells.
+#define MEDIUM_MAJORANT_CELL 4.0f
 
 #define LIGHT_POINT 0u
 #define LIGHT_DISTANT 1u

@@ -13,7 +13,7 @@ using namespace kettle::dev;
 KETTLE_LAYOUT_FIELDS(KETTLE_ASSERT_SIZE, KETTLE_ASSERT_NONE)
 static_assert(sizeof(BvhNode) == 128, "BvhNode is the 128-byte four-child layout");
 static_assert(sizeof(Triangle) == 48 && sizeof(TriangleInfo) == 16 && sizeof(Vertex) == 32);
-static_assert(sizeof(GlintMap) == 208 && sizeof(Medium) == 144);
+static_assert(sizeof(GlintMap) == 208 && sizeof(Medium) == 176);
 static_assert(sizeof(Material) == 80 && sizeof(Light) == 80 && sizeof(TextureInfo) == 32);
 
 

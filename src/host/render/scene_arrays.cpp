@@ -210,6 +210,42 @@ dev::Material deviceMaterial(SceneArrays& out, const Scene& scene, const SceneMa
     return d;
 }
 
+// A grid's majorant cells of MEDIUM_MAJORANT_CELL voxels over its box, after its densities in
+// mediumDensity: each the largest sigma_t channel times the largest sample its trilinear
+// footprint reads (the samples floor(p) and floor(p) + 1 of every point p in the cell), rounded
+// up. Empty space gets majorant 0 and tracking skips it.
+void appendMajorantGrid(SceneArrays& out, const SceneMedium& m, float maxSigmaT, dev::Medium& d) {
+    const float cell = MEDIUM_MAJORANT_CELL;
+    const int n[3] = {m.nx, m.ny, m.nz};
+    int cells[3];
+    for (int a = 0; a < 3; ++a) cells[a] = std::max(1, int(std::ceil((m.gridHi[a] - m.gridLo[a]) / cell)));
+    // The sample range [first, last] a cell's points read on axis a.
+    auto range = [&](int a, int c, int& first, int& last) {
+        float lo = m.gridLo[a] + c * cell, hi = m.gridLo[a] + (c + 1) * cell;
+        first = std::max(0, int(std::floor(lo)));
+        last = std::min(n[a] - 1, int(std::floor(hi)) + 1);
+    };
+    d.majorant_offset = (uint32_t)out.mediumDensity.size();
+    d.mx = (uint32_t)cells[0];
+    d.my = (uint32_t)cells[1];
+    d.mz = (uint32_t)cells[2];
+    d.cell_size = cell;
+    for (int k = 0; k < cells[2]; ++k)
+        for (int j = 0; j < cells[1]; ++j)
+            for (int i = 0; i < cells[0]; ++i) {
+                int x0, x1, y0, y1, z0, z1;
+                range(0, i, x0, x1);
+                range(1, j, y0, y1);
+                range(2, k, z0, z1);
+                float dmax = 0.0f;
+                for (int z = z0; z <= z1; ++z)
+                    for (int y = y0; y <= y1; ++y)
+                        for (int x = x0; x <= x1; ++x)
+                            dmax = std::max(dmax, m.density[(size_t(z) * n[1] + y) * n[0] + x]);
+                out.mediumDensity.push_back(dmax > 0.0f ? std::nextafter(maxSigmaT * dmax, INFINITY) : 0.0f);
+            }
+}
+
 // The media (when the integrator renders them) and every triangle's MediumInterface, in BVH
 // order. Delta tracking needs a majorant: the largest sigma_t channel times the largest density.
 void buildMedia(SceneArrays& out, const Scene& scene, const std::vector<uint32_t>& triangleMedium) {
@@ -247,6 +283,7 @@ void buildMedia(SceneArrays& out, const Scene& scene, const std::vector<uint32_t
                                         m.gridFromWorld[3][r]};
             d.grid_lo = f4(m.gridLo);
             d.grid_hi = f4(m.gridHi);
+            appendMajorantGrid(out, m, maxSigmaT, d);
         }
         out.media.push_back(d);
     }

@@ -49,8 +49,12 @@ void readUniformGrid(SceneMedium& m, ParamList& ps, const glm::mat4& ctm, const 
     const char* names[3] = {"nx", "ny", "nz"};
     for (int a = 0; a < 3; ++a)
         if (n[a] < 1) ps.fail(names[a], ps.describe(*ps.find(names[a])) + " must be >= 1");
-    size_t count = size_t(n[0]) * size_t(n[1]) * size_t(n[2]);
-    if (count > kMaxMediumVoxels)
+    // Overflow-free: each factor is checked before the product can wrap.
+    const size_t limit = kMaxMediumVoxels;
+    bool tooLarge = size_t(n[0]) > limit || size_t(n[1]) > limit / size_t(n[0]) ||
+                    size_t(n[2]) > limit / (size_t(n[0]) * size_t(n[1]));
+    size_t count = tooLarge ? 0 : size_t(n[0]) * size_t(n[1]) * size_t(n[2]);
+    if (tooLarge)
         throw SceneError(loc, "the grid has " + std::to_string(n[0]) + "x" + std::to_string(n[1]) + "x" +
                                   std::to_string(n[2]) + " voxels; kettle takes at most " +
                                   std::to_string(kMaxMediumVoxels));
