@@ -408,6 +408,75 @@ TEST(Media, WhiteFurnaceInGridMediumIsOne) {
     }
 }
 
+// Every technique on one scene with everything at once: a camera inside a box of coloured fog
+// (an interface box), a glass sphere (dielectric, IOR 1.33) filled with an absorbing, scattering
+// "tea" medium, inside it an interface sphere of vacuum (nested boundaries), a grid cloud in an
+// interface sphere, a diffuse floor in the fog; a point light, a one-sided triangle light and a
+// constant sky, all outside the fog (lights inside a scattering medium make the collision
+// estimator heavy-tailed, and then standard errors mislead); multiple scattering (maxdepth 6).
+// There is no exact answer; delta, equiangular and mis must agree per channel within 4.5
+// standard errors of the difference of their image means (9 comparisons), so equi-angular
+// sampling after collisions, the weights across dielectric boundaries and the media on each side
+// are all held against delta tracking, which shares none of technique A's code.
+TEST(Media, TechniquesAgreeOnNestedColouredMediaWithEveryLight) {
+    const std::string scene = R"(
+MakeNamedMedium "fog" "string type" "homogeneous" "rgb sigma_a" [0.02 0.04 0.08] "rgb sigma_s" [0.7 0.5 0.3] "float g" 0.3
+MakeNamedMedium "tea" "string type" "homogeneous" "rgb sigma_a" [0.3 1.0 2.5] "rgb sigma_s" [0.6 0.4 0.2] "float g" -0.2
+MakeNamedMedium "cloud" "string type" "uniformgrid" "rgb sigma_a" [0.1 0.1 0.1] "rgb sigma_s" [2 2 2]
+    "integer nx" 3 "integer ny" 3 "integer nz" 3 "point3 p0" [-0.5 -0.5 -0.5] "point3 p1" [0.5 0.5 0.5]
+    "float density" [0 1 0  1 2 1  0 1 0   1 2 1  2 3 2  1 2 1   0 1 0  1 2 1  0 1 0]
+MediumInterface "" "fog"
+LookAt 0 -1.8 0.4  0 0 0.2  0 0 1
+Camera "perspective" "float fov" 50
+Film "rgb" "integer xresolution" 16 "integer yresolution" 16
+Integrator "volpath" "integer maxdepth" 6
+WorldBegin
+LightSource "point" "rgb I" [30 30 30] "point3 from" [2.5 -2.5 3]
+LightSource "infinite" "rgb L" [0.1 0.12 0.14]
+AttributeBegin
+AreaLightSource "diffuse" "rgb L" [4 3 2]
+Shape "trianglemesh" "point3 P" [-3 -1 3.5  -3 1 3.5  -2.5 0 2.2] "integer indices" [0 1 2]
+AttributeEnd
+AttributeBegin
+MediumInterface "fog" ""
+Material "interface"
+Shape "trianglemesh" "point3 P" [-2 -2 -2  2 -2 -2  2 2 -2  -2 2 -2  -2 -2 2  2 -2 2  2 2 2  -2 2 2]
+    "integer indices" [0 2 1 0 3 2  4 5 6 4 6 7  0 1 5 0 5 4  1 2 6 1 6 5  2 3 7 2 7 6  3 0 4 3 4 7]
+AttributeEnd
+MediumInterface "fog" "fog"
+Material "diffuse" "rgb reflectance" [0.6 0.5 0.4]
+Shape "trianglemesh" "point3 P" [-1.9 -1.9 -0.5  1.9 -1.9 -0.5  1.9 1.9 -0.5  -1.9 1.9 -0.5] "integer indices" [0 1 2 0 2 3]
+AttributeBegin
+Translate -0.35 0 0.1
+MediumInterface "tea" "fog"
+Material "dielectric" "float eta" 1.33
+Shape "sphere" "float radius" 0.4
+MediumInterface "" "tea"
+Material "interface"
+Shape "sphere" "float radius" 0.15
+AttributeEnd
+AttributeBegin
+Translate 0.45 0.2 0.2
+MediumInterface "cloud" "fog"
+Material "interface"
+Shape "sphere" "float radius" 0.5
+AttributeEnd
+)";
+    Scene s = parseSceneString(scene, "everything.pbrt");
+    std::vector<Image> imgs;
+    uint32_t seed = 1000;
+    for (uint32_t t : kTechniques) imgs.push_back(render(s, 1024, seed++, MIS_BOTH, t));
+    for (int i = 0; i < 3; ++i)
+        for (int j = i + 1; j < 3; ++j)
+            for (int c = 0; c < 3; ++c) {
+                Estimate a = imageMean(imgs[i], c), b = imageMean(imgs[j], c);
+                double z = std::abs(a.mean - b.mean) / std::hypot(a.se, b.se);
+                EXPECT_LT(z, 4.5) << techniqueName(kTechniques[i]) << " " << a.mean << " +- " << a.se << " vs "
+                                  << techniqueName(kTechniques[j]) << " " << b.mean << " +- " << b.se << ", channel " << c;
+                EXPECT_LT(a.se, 0.01 * a.mean);  // resolves a 4.5% difference
+            }
+}
+
 // Where the methods fail: a point light exactly on the pixels' ray (D = 0 inside the segment,
 // where the exact answer is infinite), and an optical depth of 1e5 through a grid (bounded time,
 // no NaN, nothing gets through).
