@@ -74,12 +74,15 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
             seg.o = ray.o;
             seg.d = ray.d;
             seg.medium = medium;
-            rng->dim = RNG_CAMERA_DIMS + vertex * RNG_DIMS_PER_BOUNCE + 9u;  // past the vertex's own
+            // Dimensions 9-13 of the vertex, past its surface's own: A's four, then the choice.
+            rng->dim = RNG_CAMERA_DIMS + vertex * RNG_DIMS_PER_BOUNCE + 13u;
+            bool run_eq = rng_next(rng) < 0.5f;  // one-sample MIS of A and B (integrator/media.cl)
+            rng->dim = RNG_CAMERA_DIMS + vertex * RNG_DIMS_PER_BOUNCE + 9u;
             if (medium_clip(&med, ray.o, ray.d, t_hit, &seg.a, &seg.b)) {
                 if (depth < prm->max_depth && prm->media_sampling != MEDIA_SAMPLING_DELTA) {
                     Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
                     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
-                    L += beta * media_equiangular_nee(sc, &med, &seg, rng, &camera_rng, &shadow_rng, rays);
+                    L += beta * media_equiangular_nee(sc, &med, &seg, rng, run_eq, &camera_rng, &shadow_rng, rays);
                 }
                 Rng track_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_TRACK);
                 MediumEvent ev = medium_sample_distance(sc->medium_density, &med, ray.o, ray.d, t_hit, &track_rng);
@@ -89,12 +92,16 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                 if (ev.scattered) {
                     if (depth == prm->max_depth) break;
                     ++depth;
-                    float p_dist = medium_distance_pdf(sc->medium_density, &med, ray.o, ray.d, ev.t);
+                    // Delta tracking's own weights (B against C) do not depend on p_dist: it
+                    // cancels. Only equi-angular's weights need it.
+                    float p_dist = prm->media_sampling == MEDIA_SAMPLING_DELTA
+                                       ? 1.0f
+                                       : medium_distance_pdf(sc->medium_density, &med, ray.o, ray.d, ev.t);
                     float u_select = rng_next(rng);
                     float2 u_light_a = rng_next2(rng);
                     float2 u_light_b = rng_next2(rng);
                     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_SHADOW);
-                    L += beta * media_collision_nee(sc, &med, &seg, ev.t, p_dist, u_select,
+                    L += beta * media_collision_nee(sc, &med, &seg, ev.t, p_dist, run_eq, u_select,
                                                     (float4)(u_light_a, u_light_b), &shadow_rng, rays);
                     float3 x = ray.o + ev.t * ray.d;
                     float3 wi;
