@@ -15,10 +15,6 @@
 //   MARCH: as EQUIANGULAR, with ray-marched transmittances (biased; for charts of that bias).
 // params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
 // (BSDF only), as on surfaces.
-// Where A and B both apply (MIS, point and triangle lights), each segment runs one of them, each
-// with probability 1/2 (one-sample MIS, as Cycles does; the choice is `run_eq`): half the shadow
-// rays, at the price of a factor 1/2 in their pdfs inside the weights ("share") and 1/share on
-// the estimate. Unbiased as before: E = sum over techniques of the integral of w f.
 #ifndef KETTLE_INTEGRATOR_MEDIA_CL
 #define KETTLE_INTEGRATOR_MEDIA_CL
 
@@ -29,7 +25,6 @@
 
 typedef struct {
     bool eq, dist, phase;  // A, B, C
-    float share;           // the probability that A (or B) runs on a segment: 1/2 when both apply
 } MediaTechniques;
 
 static inline MediaTechniques media_techniques(__global const RenderParams* p, uint light_type) {
@@ -41,7 +36,6 @@ static inline MediaTechniques media_techniques(__global const RenderParams* p, u
     bool eq_only = p->media_sampling == MEDIA_SAMPLING_EQUIANGULAR || p->media_sampling == MEDIA_SAMPLING_MARCH;
     t.dist = sample_lights && (!positional || !eq_only);
     t.phase = !delta && p->mis_mode != MIS_LIGHT_ONLY;
-    t.share = (t.eq && t.dist) ? 0.5f : 1.0f;
     return t;
 }
 
@@ -70,10 +64,9 @@ static inline float media_equiangular_pdf(const MediumSegment* seg, float3 y, fl
 }
 
 // Technique A on the segment: the light scattered toward -d, to be multiplied by the path
-// throughput at o. Draws four bounce dimensions from `rng` whatever happens. run_eq: this
-// segment's one-sample choice (see the header).
+// throughput at o. Draws four bounce dimensions from `rng` whatever happens.
 static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m, const MediumSegment* seg, Rng* rng,
-                                           bool run_eq, Rng* camera_rng, Rng* shadow_rng, uint* rays) {
+                                           Rng* camera_rng, Rng* shadow_rng, uint* rays) {
     const LightSet* lset = &sc->lights;
     float u_select = rng_next(rng);
     float2 u_point = rng_next2(rng);
@@ -81,7 +74,7 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     if (lset->count == 0u) return (float3)(0.0f);
     __global const Light* l = &lset->lights[light_select(lset, u_select)];
     MediaTechniques tech = media_techniques(sc->params, l->type);
-    if (!tech.eq || !(l->select_pdf > 0.0f) || (tech.share < 1.0f && !run_eq)) return (float3)(0.0f);
+    if (!tech.eq || !(l->select_pdf > 0.0f)) return (float3)(0.0f);
     bool point = l->type == LIGHT_POINT;
     float3 y = point ? l->position.xyz : light_triangle_point(l, u_point);
 
@@ -114,47 +107,53 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     if (!(max_component(radiance_over) > 0.0f)) return (float3)(0.0f);
     float f = phase_eval(-seg->d, wi, m->g);
     float p_dist = (tech.dist || tech.phase) ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
-    float w = media_power3(tech.share * pdf_t * light_pdf, tech.dist ? tech.share * p_dist * light_pdf : 0.0f,
+    float w = media_power3(pdf_t * light_pdf, tech.dist ? p_dist * light_pdf : 0.0f,
                            (tech.phase && !point) ? p_dist * f : 0.0f);
     if (!(w > 0.0f)) return (float3)(0.0f);
     float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, camera_rng);
     float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, shadow_rng, rays);
-    return T_camera * T_light * sigma_s * radiance_over * (f * w / (tech.share * pdf_t));
+    return T_camera * T_light * sigma_s * radiance_over * (f * w / pdf_t);
 }
 
-// Technique B at a real collision t on `seg` (p_dist its medium_distance_pdf): the light
-// scattered toward -d, per unit of the collision's throughput.
+// p_dist at t on seg where a weight needs it: only against A. B against C alone shares the factor
+// p_dist, so it cancels there and costs no march.
+static inline float media_distance_pdf_for(const SceneView* sc, const MediumSegment* seg, float t, bool with_eq) {
+    if (!with_eq) return 1.0f;
+    Medium m = sc->media[seg->medium];
+    return medium_distance_pdf(sc->medium_density, &m, seg->o, seg->d, t);
+}
+
+// Technique B at a real collision t on `seg`: the light scattered toward -d, per unit of the
+// collision's throughput.
 static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, const MediumSegment* seg, float t,
-                                         float p_dist, bool run_eq, float u_select, float4 u_light, Rng* shadow_rng,
-                                         uint* rays) {
+                                         float u_select, float4 u_light, Rng* shadow_rng, uint* rays) {
     const LightSet* lset = &sc->lights;
     if (lset->count == 0u) return (float3)(0.0f);
     __global const Light* l = &lset->lights[light_select(lset, u_select)];
     MediaTechniques tech = media_techniques(sc->params, l->type);
-    if (!tech.dist || !(l->select_pdf > 0.0f) || (tech.share < 1.0f && run_eq)) return (float3)(0.0f);
+    if (!tech.dist || !(l->select_pdf > 0.0f)) return (float3)(0.0f);
     float3 x = seg->o + t * seg->d;
     LightSample ls;
     if (!light_sample(lset, l, x, u_light, &ls) || !(max_component(ls.radiance) > 0.0f)) return (float3)(0.0f);
     float f = phase_eval(-seg->d, ls.wi, m->g);
     float light_pdf = l->select_pdf * ls.pdf;
     float p_eq = tech.eq ? media_equiangular_pdf(seg, x + ls.wi * ls.distance, t) : 0.0f;
-    float w = media_power3(tech.share * p_dist * light_pdf, tech.share * p_eq * light_pdf,
-                           (tech.phase && !ls.is_delta) ? p_dist * f : 0.0f);
+    float p_dist = media_distance_pdf_for(sc, seg, t, tech.eq);
+    float w = media_power3(p_dist * light_pdf, p_eq * light_pdf, (tech.phase && !ls.is_delta) ? p_dist * f : 0.0f);
     if (!(w > 0.0f)) return (float3)(0.0f);
     float3 T = scene_transmittance(sc, x, ls.wi, ls.distance, seg->medium, shadow_rng, rays);
-    return T * ls.radiance * (f * w / (tech.share * light_pdf));
+    return T * ls.radiance * (f * w / light_pdf);
 }
 
 // Technique C's weight for light `l` hit at y (light_pdf: its solid-angle pdf from the collision,
 // selection included) by the phase-sampled direction (pdf phase_pdf) from collision t on seg.
-static inline float media_phase_hit_weight(__global const RenderParams* p, __global const Light* l,
-                                           const MediumSegment* seg, float t, float p_dist, float phase_pdf,
-                                           float light_pdf, float3 y) {
-    MediaTechniques tech = media_techniques(p, l->type);
+static inline float media_phase_hit_weight(const SceneView* sc, __global const Light* l, const MediumSegment* seg,
+                                           float t, float phase_pdf, float light_pdf, float3 y) {
+    MediaTechniques tech = media_techniques(sc->params, l->type);
     if (!tech.phase) return 0.0f;
     float p_eq = tech.eq ? media_equiangular_pdf(seg, y, t) : 0.0f;
-    return media_power3(p_dist * phase_pdf, tech.dist ? tech.share * p_dist * light_pdf : 0.0f,
-                        tech.share * p_eq * light_pdf);
+    float p_dist = media_distance_pdf_for(sc, seg, t, tech.eq);
+    return media_power3(p_dist * phase_pdf, tech.dist ? p_dist * light_pdf : 0.0f, p_eq * light_pdf);
 }
 
 #endif

@@ -53,11 +53,11 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
     const LightSet* lset = &sc->lights;
     uint depth = 0;  // scattering events so far
     uint medium = prm->medium_count > 0u ? prm->camera_medium : MEDIUM_NONE;  // the ray's medium
-    // The previous vertex as a medium collision (else a surface): its segment, t and p_dist, for
-    // the MIS weight of a light the phase-sampled ray hits.
+    // The previous vertex as a medium collision (else a surface): its segment and t, for the MIS
+    // weight of a light the phase-sampled ray hits.
     bool prev_medium = false;
     MediumSegment prev_seg;
-    float prev_t = 0.0f, prev_p_dist = 0.0f;
+    float prev_t = 0.0f;
 
     // `vertex` keys the random numbers; it advances at every hit, scattering or not.
     for (uint vertex = 0; vertex < prm->max_depth + PATH_MAX_PASS_THROUGH + 1u; ++vertex) {
@@ -74,15 +74,12 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
             seg.o = ray.o;
             seg.d = ray.d;
             seg.medium = medium;
-            // Dimensions 9-13 of the vertex, past its surface's own: A's four, then the choice.
-            rng->dim = RNG_CAMERA_DIMS + vertex * RNG_DIMS_PER_BOUNCE + 13u;
-            bool run_eq = rng_next(rng) < 0.5f;  // one-sample MIS of A and B (integrator/media.cl)
-            rng->dim = RNG_CAMERA_DIMS + vertex * RNG_DIMS_PER_BOUNCE + 9u;
+            rng->dim = RNG_CAMERA_DIMS + vertex * RNG_DIMS_PER_BOUNCE + 9u;  // past the vertex's own
             if (medium_clip(&med, ray.o, ray.d, t_hit, &seg.a, &seg.b)) {
                 if (depth < prm->max_depth && prm->media_sampling != MEDIA_SAMPLING_DELTA) {
                     Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
                     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
-                    L += beta * media_equiangular_nee(sc, &med, &seg, rng, run_eq, &camera_rng, &shadow_rng, rays);
+                    L += beta * media_equiangular_nee(sc, &med, &seg, rng, &camera_rng, &shadow_rng, rays);
                 }
                 Rng track_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_TRACK);
                 MediumEvent ev = medium_sample_distance(sc->medium_density, &med, ray.o, ray.d, t_hit, &track_rng);
@@ -92,16 +89,11 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                 if (ev.scattered) {
                     if (depth == prm->max_depth) break;
                     ++depth;
-                    // Delta tracking's own weights (B against C) do not depend on p_dist: it
-                    // cancels. Only equi-angular's weights need it.
-                    float p_dist = prm->media_sampling == MEDIA_SAMPLING_DELTA
-                                       ? 1.0f
-                                       : medium_distance_pdf(sc->medium_density, &med, ray.o, ray.d, ev.t);
                     float u_select = rng_next(rng);
                     float2 u_light_a = rng_next2(rng);
                     float2 u_light_b = rng_next2(rng);
                     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_SHADOW);
-                    L += beta * media_collision_nee(sc, &med, &seg, ev.t, p_dist, run_eq, u_select,
+                    L += beta * media_collision_nee(sc, &med, &seg, ev.t, u_select,
                                                     (float4)(u_light_a, u_light_b), &shadow_rng, rays);
                     float3 x = ray.o + ev.t * ray.d;
                     float3 wi;
@@ -114,7 +106,6 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                     prev_medium = true;
                     prev_seg = seg;
                     prev_t = ev.t;
-                    prev_p_dist = p_dist;
                     if (!path_russian_roulette(rng, &beta, eta_scale, depth)) break;
                     ray.o = x;
                     ray.d = wi;
@@ -130,8 +121,8 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
             if (lset->env_index != ~0u) {
                 __global const Light* env = &lset->lights[lset->env_index];
                 float light_pdf = env->select_pdf * light_env_pdf(lset, ray.d);
-                float w = prev_medium ? media_phase_hit_weight(prm, env, &prev_seg, prev_t, prev_p_dist, prev_pdf,
-                                                               light_pdf, ray.o + ray.d)
+                float w = prev_medium ? media_phase_hit_weight(sc, env, &prev_seg, prev_t, prev_pdf, light_pdf,
+                                                               ray.o + ray.d)
                                       : path_bsdf_hit_weight(prm->mis_mode, prev_delta, prev_pdf, light_pdf);
                 if (w > 0.0f) L += beta * light_env_radiance(lset, ray.d) * w;
             }
@@ -145,8 +136,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
             float3 Le = light_triangle_emitted(l, ray.d);
             if (max_component(Le) > 0.0f) {
                 float light_pdf = l->select_pdf * light_triangle_pdf(l, prev_p, sh.p);
-                float w = prev_medium ? media_phase_hit_weight(prm, l, &prev_seg, prev_t, prev_p_dist, prev_pdf,
-                                                               light_pdf, sh.p)
+                float w = prev_medium ? media_phase_hit_weight(sc, l, &prev_seg, prev_t, prev_pdf, light_pdf, sh.p)
                                       : path_bsdf_hit_weight(prm->mis_mode, prev_delta, prev_pdf, light_pdf);
                 L += beta * Le * w;
             }

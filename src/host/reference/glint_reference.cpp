@@ -27,6 +27,7 @@
 // footprint is a 1D integral along its line, split at the cell edges and subdivided the same
 // way; a footprint covering the map more than 4 times integrates one period of the map against
 // the periodised footprint (exact image sum or Poisson sum, whichever is shorter).
+#include "reference/gauss_kronrod.h"
 #include "reference/glint_reference.h"
 
 #include <algorithm>
@@ -48,36 +49,9 @@ constexpr double kNormalCut = 10.0;
 // Eigenvalues below this fraction of the largest are rounding noise of a rank-deficient input.
 constexpr double kRankEps = 1e-15;
 
-// --- Gauss-Kronrod 7/15 (Kronrod nodes; every odd one and the centre are the Gauss nodes) ------
+// --- Gauss-Kronrod 7/15 (reference/gauss_kronrod.h) -------------------------------------------
 
-constexpr double kXgk[8] = {0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
-                            0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
-                            0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
-                            0.207784955007898467600689403773245, 0.0};
-constexpr double kWgk[8] = {0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
-                            0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
-                            0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
-                            0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
-constexpr double kWg[4] = {0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
-                           0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
-
-struct Panel {
-    double a, b, value, error;
-};
-
-template <class F>
-Panel gk15(F& f, double a, double b) {
-    const double c = 0.5 * (a + b), h = 0.5 * (b - a);
-    const double fc = f(c);
-    double rk = fc * kWgk[7], rg = fc * kWg[3];
-    for (int j = 0; j < 7; ++j) {
-        const double x = h * kXgk[j];
-        const double pair = f(c - x) + f(c + x);
-        rk += kWgk[j] * pair;
-        if (j & 1) rg += kWg[j / 2] * pair;
-    }
-    return {a, b, rk * h, std::fabs(rk - rg) * h};
-}
+using Panel = GkPanel;
 
 constexpr int kMaxPanels = 2000;
 

@@ -26,6 +26,7 @@
 // identity and cos/sin by angle addition, so it keeps its relative precision as x nears the
 // plane (α → π/2). The t integral is clipped to the emitting half-space; the breakpoint where
 // the ray crosses the plane catches the jump (one-sided) or kink of S there.
+#include "reference/gauss_kronrod.h"
 #include "reference/media_reference.h"
 
 #include <algorithm>
@@ -59,37 +60,9 @@ double hgOmOp(double om, double op, double g) {
     return (1 - g * g) / (4 * kPi * q * std::sqrt(q));
 }
 
-// --- adaptive Gauss-Kronrod 7/15 -------------------------------------------------------------
+// --- adaptive Gauss-Kronrod 7/15 (the rule: reference/gauss_kronrod.h) --------------------------
 
-constexpr double kXk[8] = {0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
-                           0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
-                           0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
-                           0.207784955007898467600689403773245, 0.0};
-constexpr double kWk[8] = {0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
-                           0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
-                           0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
-                           0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
-constexpr double kWg[4] = {0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
-                           0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
-
-struct Panel {
-    double a, b, value, error;
-    bool operator<(const Panel& o) const { return error < o.error; }  // max-heap on error
-};
-
-template <class F>
-Panel gk15(F& f, double a, double b) {
-    const double c = 0.5 * (a + b), h = 0.5 * (b - a);
-    const double fc = f(c);
-    double rk = kWk[7] * fc, rg = kWg[3] * fc;
-    for (int j = 0; j < 7; ++j) {
-        const double x = h * kXk[j];
-        const double pair = f(c - x) + f(c + x);
-        rk += kWk[j] * pair;
-        if (j & 1) rg += kWg[j / 2] * pair;
-    }
-    return {a, b, rk * h, std::fabs((rk - rg) * h)};
-}
+using Panel = GkPanel;
 
 // Global adaptive bisection of the panel with the largest |K15 - G7| until their sum is
 // <= relTol |value| (or maxPanels, or the worst panel cannot be halved in double). bp: ascending
