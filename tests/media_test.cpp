@@ -113,6 +113,31 @@ TEST(Media, SingleScatteringFromPointLightMatchesReference) {
     }
 }
 
+// A far light (the segment subtends 0.4 rad at it): in mis, equi-angular sampling stands aside
+// there (media_eq_worthwhile); every technique must still match the reference.
+TEST(Media, SingleScatteringFromFarPointLightMatchesReference) {
+    const float L = 4.0f, sigmaT = 0.5f, sigmaS = 0.35f;
+    const glm::vec3 c(10.0f, 2.0f, 0.0f);
+    reference::PointLightSetup ref;
+    ref.w = {0, 1, 0};
+    ref.L = L;
+    ref.c = {c.x, c.y, c.z};
+    ref.I = 300.0;
+    ref.sigma_s = sigmaS;
+    ref.sigma_t = sigmaT;
+    ref.g = 0.3;
+    const double exact = reference::singleScatterPointLight(ref);
+    Scene s = singleScatterScene(L, sigmaT, sigmaS, 0.3f);
+    addLight(s, SceneLight::Type::Point, glm::vec3(300.0f), c);
+    uint32_t seed = 60;
+    for (uint32_t t : kTechniques) {
+        Estimate e = imageMean(render(s, 4096, seed++, MIS_BOTH, t));
+        SCOPED_TRACE(techniqueName(t));
+        EXPECT_LT(std::abs(e.mean - exact), 4.0 * e.se) << "kettle " << e.mean << " +- " << e.se << ", exact " << exact;
+        EXPECT_LT(e.se, 0.05 * exact);
+    }
+}
+
 TEST(Media, SingleScatteringFromTriangleLightMatchesReference) {
     const float L = 4.0f;
     // A one-sided triangle beside the ray, emitting toward it (toward -x), and its reference.

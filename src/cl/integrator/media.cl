@@ -14,7 +14,11 @@
 //   the others (infinite and distant lights cannot be equi-angular sampled);  MIS: A, B, C;
 //   MARCH: as EQUIANGULAR, with ray-marched transmittances (biased; for charts of that bias).
 // params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
-// (BSDF only), as on surfaces.
+// (BSDF only), as on surfaces. In MIS, A takes part only where the segment subtends at least
+// MEDIA_EQ_MIN_ANGLE at the light point (media_eq_worthwhile): a far light's equi-angular pdf is
+// nearly uniform, no better than distance sampling, and A's shadow ray was then pure cost (mis
+// took 1.7x delta's time to its error with a far light). The rule depends only on the segment
+// and the light point, which every technique knows, so the weights still sum to one.
 #ifndef KETTLE_INTEGRATOR_MEDIA_CL
 #define KETTLE_INTEGRATOR_MEDIA_CL
 
@@ -56,10 +60,19 @@ typedef struct {
     uint medium;
 } MediumSegment;
 
-// p_eq(t | y) of technique A on segment `seg`.
-static inline float media_equiangular_pdf(const MediumSegment* seg, float3 y, float t) {
+#define MEDIA_EQ_MIN_ANGLE 0.5f  // radians
+
+// Whether A takes part for this segment and light point (see the header). Outside MIS, A is the
+// only technique for point and triangle lights and must always take part.
+static inline bool media_eq_worthwhile(__global const RenderParams* p, const EquiAngular* e) {
+    return p->media_sampling != MEDIA_SAMPLING_MIS || e->theta_d >= MEDIA_EQ_MIN_ANGLE;
+}
+
+// p_eq(t | y) of technique A on segment `seg` (0 where A does not take part).
+static inline float media_equiangular_pdf(__global const RenderParams* p, const MediumSegment* seg, float3 y,
+                                          float t) {
     EquiAngular e;
-    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e)) return 0.0f;
+    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e) || !media_eq_worthwhile(p, &e)) return 0.0f;
     return equiangular_pdf(&e, t);
 }
 
@@ -79,7 +92,8 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     float3 y = point ? l->position.xyz : light_triangle_point(l, u_point);
 
     EquiAngular e;
-    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e)) return (float3)(0.0f);
+    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e) || !media_eq_worthwhile(sc->params, &e))
+        return (float3)(0.0f);
     float pdf_t;
     float t = equiangular_sample(&e, u_t, &pdf_t);
     if (!(pdf_t > 0.0f) || !isfinite(pdf_t)) return (float3)(0.0f);
@@ -137,8 +151,8 @@ static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, c
     if (!light_sample(lset, l, x, u_light, &ls) || !(max_component(ls.radiance) > 0.0f)) return (float3)(0.0f);
     float f = phase_eval(-seg->d, ls.wi, m->g);
     float light_pdf = l->select_pdf * ls.pdf;
-    float p_eq = tech.eq ? media_equiangular_pdf(seg, x + ls.wi * ls.distance, t) : 0.0f;
-    float p_dist = media_distance_pdf_for(sc, seg, t, tech.eq);
+    float p_eq = tech.eq ? media_equiangular_pdf(sc->params, seg, x + ls.wi * ls.distance, t) : 0.0f;
+    float p_dist = media_distance_pdf_for(sc, seg, t, p_eq > 0.0f);
     float w = media_power3(p_dist * light_pdf, p_eq * light_pdf, (tech.phase && !ls.is_delta) ? p_dist * f : 0.0f);
     if (!(w > 0.0f)) return (float3)(0.0f);
     float3 T = scene_transmittance(sc, x, ls.wi, ls.distance, seg->medium, shadow_rng, rays);
@@ -151,8 +165,8 @@ static inline float media_phase_hit_weight(const SceneView* sc, __global const L
                                            float t, float phase_pdf, float light_pdf, float3 y) {
     MediaTechniques tech = media_techniques(sc->params, l->type);
     if (!tech.phase) return 0.0f;
-    float p_eq = tech.eq ? media_equiangular_pdf(seg, y, t) : 0.0f;
-    float p_dist = media_distance_pdf_for(sc, seg, t, tech.eq);
+    float p_eq = tech.eq ? media_equiangular_pdf(sc->params, seg, y, t) : 0.0f;
+    float p_dist = media_distance_pdf_for(sc, seg, t, p_eq > 0.0f);
     return media_power3(p_dist * phase_pdf, tech.dist ? p_dist * light_pdf : 0.0f, p_eq * light_pdf);
 }
 
