@@ -15,10 +15,12 @@
 //   MARCH: as EQUIANGULAR, with ray-marched transmittances (biased; for charts of that bias).
 // params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
 // (BSDF only), as on surfaces. In MIS, A takes part only where the segment subtends at least
-// MEDIA_EQ_MIN_ANGLE at the light point (media_eq_worthwhile): a far light's equi-angular pdf is
-// nearly uniform, no better than distance sampling, and A's shadow ray was then pure cost (mis
-// took 1.7x delta's time to its error with a far light). The rule depends only on the segment
-// and the light point, which every technique knows, so the weights still sum to one.
+// MEDIA_EQ_MIN_ANGLE at the light point or is optically thin (majorant depth below
+// MEDIA_EQ_THIN_DEPTH) (media_eq_worthwhile): in a thick medium a far light's equi-angular pdf is
+// nearly uniform, no better than distance sampling, and A's shadow ray was pure cost (mis took
+// 1.7x delta's time to its error); in a thin one distance sampling rarely collides and A is the
+// best technique whatever the angle. The rule depends only on the segment and the light point,
+// which every technique knows, so the weights still sum to one.
 #ifndef KETTLE_INTEGRATOR_MEDIA_CL
 #define KETTLE_INTEGRATOR_MEDIA_CL
 
@@ -58,21 +60,24 @@ typedef struct {
     float3 o, d;
     float a, b;
     uint medium;
+    float tau_major;  // the majorant's optical depth over [a, b] (MIS only; else 0)
 } MediumSegment;
 
 #define MEDIA_EQ_MIN_ANGLE 0.5f  // radians
+#define MEDIA_EQ_THIN_DEPTH 1.0f
 
 // Whether A takes part for this segment and light point (see the header). Outside MIS, A is the
 // only technique for point and triangle lights and must always take part.
-static inline bool media_eq_worthwhile(__global const RenderParams* p, const EquiAngular* e) {
-    return p->media_sampling != MEDIA_SAMPLING_MIS || e->theta_d >= MEDIA_EQ_MIN_ANGLE;
+static inline bool media_eq_worthwhile(__global const RenderParams* p, const MediumSegment* seg, const EquiAngular* e) {
+    return p->media_sampling != MEDIA_SAMPLING_MIS || e->theta_d >= MEDIA_EQ_MIN_ANGLE ||
+           seg->tau_major < MEDIA_EQ_THIN_DEPTH;
 }
 
 // p_eq(t | y) of technique A on segment `seg` (0 where A does not take part).
 static inline float media_equiangular_pdf(__global const RenderParams* p, const MediumSegment* seg, float3 y,
                                           float t) {
     EquiAngular e;
-    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e) || !media_eq_worthwhile(p, &e)) return 0.0f;
+    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e) || !media_eq_worthwhile(p, seg, &e)) return 0.0f;
     return equiangular_pdf(&e, t);
 }
 
@@ -92,7 +97,7 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     float3 y = point ? l->position.xyz : light_triangle_point(l, u_point);
 
     EquiAngular e;
-    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e) || !media_eq_worthwhile(sc->params, &e))
+    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e) || !media_eq_worthwhile(sc->params, seg, &e))
         return (float3)(0.0f);
     float pdf_t;
     float t = equiangular_sample(&e, u_t, &pdf_t);

@@ -223,6 +223,18 @@ static inline bool majorant_walk_next(__global const float* density, const Mediu
     return true;
 }
 
+// The majorant's optical depth over [ta, tb] of the ray (an upper bound of the true one; no
+// density lookups): deterministic, a property of the segment.
+static inline float medium_majorant_depth(__global const float* density, const Medium* m, float3 o, float3 d,
+                                          float ta, float tb) {
+    if (m->type != MEDIUM_GRID) return max_component(m->sigma_a.xyz + m->sigma_s.xyz) * (tb - ta);
+    GridRay g = medium_grid_ray(m, o, d);
+    MajorantWalk walk = majorant_walk_start(m, &g, ta, tb);
+    float ca, cb, mu, tau = 0.0f;
+    while (majorant_walk_next(density, m, &walk, &ca, &cb, &mu)) tau += mu * (cb - ca);
+    return tau;
+}
+
 typedef struct {
     bool scattered;  // a real collision at t (else the ray passed to tmax)
     float t;
