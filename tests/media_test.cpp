@@ -83,6 +83,30 @@ Scene singleScatterScene(float L, float sigmaT, float sigmaS, float g) {
     return s;
 }
 
+// The reference for singleScatterScene's ray (o = 0, w = +y) over [0, L] and a point light at c.
+double exactPointLight(double L, glm::vec3 c, double I, double sigmaS, double sigmaT, double g) {
+    reference::PointLightSetup ref;
+    ref.w = {0, 1, 0};
+    ref.L = L;
+    ref.c = {c.x, c.y, c.z};
+    ref.I = I;
+    ref.sigma_s = sigmaS;
+    ref.sigma_t = sigmaT;
+    ref.g = g;
+    return reference::singleScatterPointLight(ref);
+}
+
+// Every technique renders s (4096 spp, seeds from `seed` on) within 4 standard errors of exact,
+// with a standard error below 5% of it (so the first check has teeth).
+void expectEveryTechniqueMatches(const Scene& s, double exact, uint32_t& seed, const std::string& what) {
+    for (uint32_t t : kTechniques) {
+        Estimate e = imageMean(render(s, 4096, seed++, MIS_BOTH, t));
+        SCOPED_TRACE(std::string(techniqueName(t)) + " " + what);
+        EXPECT_LT(std::abs(e.mean - exact), 4.0 * e.se) << "kettle " << e.mean << " +- " << e.se << ", exact " << exact;
+        EXPECT_LT(e.se, 0.05 * exact);
+    }
+}
+
 TEST(Media, SingleScatteringFromPointLightMatchesReference) {
     const float L = 4.0f;
     const glm::vec3 c(0.6f, 1.3f, -0.4f);  // off the ray, its foot point inside the segment
@@ -90,25 +114,10 @@ TEST(Media, SingleScatteringFromPointLightMatchesReference) {
     for (float sigmaT : {0.01f, 0.5f, 5.0f}) {
         for (float g : {0.0f, 0.8f}) {
             const float sigmaS = 0.7f * sigmaT;
-            reference::PointLightSetup ref;
-            ref.o = {0, 0, 0};
-            ref.w = {0, 1, 0};
-            ref.L = L;
-            ref.c = {c.x, c.y, c.z};
-            ref.I = 3.0;
-            ref.sigma_s = sigmaS;
-            ref.sigma_t = sigmaT;
-            ref.g = g;
-            const double exact = reference::singleScatterPointLight(ref);
             Scene s = singleScatterScene(L, sigmaT, sigmaS, g);
             addLight(s, SceneLight::Type::Point, glm::vec3(3.0f), c);
-            for (uint32_t t : kTechniques) {
-                Image img = render(s, 4096, seed++, MIS_BOTH, t);
-                Estimate e = imageMean(img);
-                SCOPED_TRACE(std::string(techniqueName(t)) + " sigma_t " + std::to_string(sigmaT) + " g " + std::to_string(g));
-                EXPECT_LT(std::abs(e.mean - exact), 4.0 * e.se) << "kettle " << e.mean << " +- " << e.se << ", exact " << exact;
-                EXPECT_LT(e.se, 0.05 * exact);  // the check above has teeth
-            }
+            expectEveryTechniqueMatches(s, exactPointLight(L, c, 3.0, sigmaS, sigmaT, g), seed,
+                                        "sigma_t " + std::to_string(sigmaT) + " g " + std::to_string(g));
         }
     }
 }
@@ -118,24 +127,10 @@ TEST(Media, SingleScatteringFromPointLightMatchesReference) {
 TEST(Media, SingleScatteringFromFarPointLightMatchesReference) {
     const float L = 4.0f, sigmaT = 0.5f, sigmaS = 0.35f;
     const glm::vec3 c(10.0f, 2.0f, 0.0f);
-    reference::PointLightSetup ref;
-    ref.w = {0, 1, 0};
-    ref.L = L;
-    ref.c = {c.x, c.y, c.z};
-    ref.I = 300.0;
-    ref.sigma_s = sigmaS;
-    ref.sigma_t = sigmaT;
-    ref.g = 0.3;
-    const double exact = reference::singleScatterPointLight(ref);
     Scene s = singleScatterScene(L, sigmaT, sigmaS, 0.3f);
     addLight(s, SceneLight::Type::Point, glm::vec3(300.0f), c);
     uint32_t seed = 60;
-    for (uint32_t t : kTechniques) {
-        Estimate e = imageMean(render(s, 4096, seed++, MIS_BOTH, t));
-        SCOPED_TRACE(techniqueName(t));
-        EXPECT_LT(std::abs(e.mean - exact), 4.0 * e.se) << "kettle " << e.mean << " +- " << e.se << ", exact " << exact;
-        EXPECT_LT(e.se, 0.05 * exact);
-    }
+    expectEveryTechniqueMatches(s, exactPointLight(L, c, 300.0, sigmaS, sigmaT, 0.3), seed, "far light");
 }
 
 TEST(Media, SingleScatteringFromTriangleLightMatchesReference) {
@@ -189,22 +184,8 @@ TEST(Media, UnboundedMediumToInfinityMatchesReference) {
     Scene s = singleScatterScene(4.0f, sigmaT, sigmaS, 0.3f);
     s.meshes.clear();  // no wall
     addLight(s, SceneLight::Type::Point, glm::vec3(3.0f), c);
-    reference::PointLightSetup ref;
-    ref.w = {0, 1, 0};
-    ref.L = 200.0 / sigmaT;
-    ref.c = {c.x, c.y, c.z};
-    ref.I = 3.0;
-    ref.sigma_s = sigmaS;
-    ref.sigma_t = sigmaT;
-    ref.g = 0.3;
-    const double exact = reference::singleScatterPointLight(ref);
     uint32_t seed = 900;
-    for (uint32_t t : kTechniques) {
-        Estimate e = imageMean(render(s, 4096, seed++, MIS_BOTH, t));
-        SCOPED_TRACE(techniqueName(t));
-        EXPECT_LT(std::abs(e.mean - exact), 4.0 * e.se) << "kettle " << e.mean << " +- " << e.se << ", exact " << exact;
-        EXPECT_LT(e.se, 0.05 * exact);
-    }
+    expectEveryTechniqueMatches(s, exactPointLight(200.0 / sigmaT, c, 3.0, sigmaS, sigmaT, 0.3), seed, "to infinity");
 }
 
 // Without extinction to speak of (sigma_t L = 4e-4), an isotropic phase and nothing in the way,
@@ -215,12 +196,7 @@ TEST(Media, EquiangularHasZeroVarianceWithoutExtinction) {
     const glm::vec3 c(0.6f, 1.3f, -0.4f);
     addLight(s, SceneLight::Type::Point, glm::vec3(1.0f), c);
     Image img = render(s, 64, 7, MIS_BOTH, MEDIA_SAMPLING_EQUIANGULAR);
-    reference::PointLightSetup ref;
-    ref.w = {0, 1, 0};
-    ref.L = L;
-    ref.c = {c.x, c.y, c.z};
-    ref.sigma_s = ref.sigma_t = sigmaS;
-    const double exact = reference::singleScatterPointLight(ref);
+    const double exact = exactPointLight(L, c, 1.0, sigmaS, sigmaS, 0.0);
     for (int y = 0; y < img.height; ++y)
         for (int x = 0; x < img.width; ++x) {
             size_t i = 3 * (size_t(y) * img.width + x);

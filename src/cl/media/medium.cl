@@ -344,6 +344,20 @@ static inline float3 medium_transmittance(__global const float* density, const M
     return T;
 }
 
+// The integral of the density over [t0, t1] of grid ray g by a fixed-step sum: steps of about
+// step_voxels grid units (at most max_steps), each sampled at `offset` (0..1) into its step. The
+// ray marcher jitters the offset; the MIS weights' pdf takes the midpoint.
+static inline float medium_grid_depth_sum(__global const float* density, const Medium* m, const GridRay* g, float t0,
+                                          float t1, float step_voxels, uint max_steps, float offset) {
+    float span = (t1 - t0) * length(g->d);
+    // fmin(fmax()) and not clamp: a NaN span (0 * inf) must not reach the conversion.
+    uint n = (uint)fmin(fmax(ceil(span / step_voxels), 1.0f), (float)max_steps);
+    float h = (t1 - t0) / (float)n;
+    float sum = 0.0f;
+    for (uint i = 0; i < n; ++i) sum += medium_grid_density(density, m, g->o + (t0 + (i + offset) * h) * g->d);
+    return sum * h;
+}
+
 // The ray marcher's transmittance over [ta, tb] (MEDIA_SAMPLING_MARCH): exp(-tau) of the optical
 // depth summed at steps of `step_voxels` grid units, offset by one jitter. Biased high.
 static inline float3 medium_transmittance_marched(__global const float* density, const Medium* m, float3 o, float3 d,
@@ -355,14 +369,8 @@ static inline float3 medium_transmittance_marched(__global const float* density,
     t0 = fmax(t0, ta);
     if (!(t1 > t0)) return (float3)(1.0f);
     GridRay g = medium_grid_ray(m, o, d);
-    float span = (t1 - t0) * length(g.d);
-    // fmin(fmax()) and not clamp: a NaN span (0 * inf) must not reach the conversion.
-    uint n = (uint)fmin(fmax(ceil(span / fmax(step_voxels, 1e-3f)), 1.0f), (float)MEDIUM_MAX_STEPS);
-    float h = (t1 - t0) / (float)n;
-    float tau = 0.0f;
-    for (uint i = 0; i < n; ++i) tau += medium_grid_density(density, m, g.o + (t0 + (i + jitter) * h) * g.d);
-    float3 st = m->sigma_a.xyz + m->sigma_s.xyz;
-    return exp(-st * (tau * h));
+    float depth = medium_grid_depth_sum(density, m, &g, t0, t1, fmax(step_voxels, 1e-3f), MEDIUM_MAX_STEPS, jitter);
+    return exp(-(m->sigma_a.xyz + m->sigma_s.xyz) * depth);
 }
 
 // The density with which delta tracking (medium_sample_distance) puts a real collision at t on
@@ -380,15 +388,10 @@ static inline float medium_distance_pdf(__global const float* density, const Med
     // have reached 0 there: a uniformgrid's box ends half a voxel before it does).
     if (!medium_clip(m, o, d, t, &t0, &t1) || t1 < t) return 0.0f;
     GridRay g = medium_grid_ray(m, o, d);
-    float per_voxel = length(g.d);  // grid units per unit t
     float st_unit = mean3(m->sigma_a.xyz + m->sigma_s.xyz);
-    float span = (t1 - t0) * per_voxel;
-    uint n = (uint)fmin(fmax(ceil(span / MEDIUM_PDF_STEP_VOXELS), 1.0f), (float)MEDIUM_PDF_MAX_STEPS);
-    float h = (t1 - t0) / (float)n;
-    float tau = 0.0f;
-    for (uint i = 0; i < n; ++i) tau += medium_grid_density(density, m, g.o + (t0 + (i + 0.5f) * h) * g.d);
+    float depth = medium_grid_depth_sum(density, m, &g, t0, t1, MEDIUM_PDF_STEP_VOXELS, MEDIUM_PDF_MAX_STEPS, 0.5f);
     float at_t = medium_grid_density(density, m, g.o + t * g.d);
-    return st_unit * at_t * exp(-st_unit * tau * h);
+    return st_unit * at_t * exp(-st_unit * depth);
 }
 
 #endif

@@ -1,6 +1,7 @@
 #include "scene/media.h"
 
 #include "media/density_grid_file.h"
+#include "scene/shapes.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -11,13 +12,6 @@ namespace kettle {
 namespace {
 
 std::string quoted(const std::string& s) { return "\"" + s + "\""; }
-
-bool finiteMatrix(const glm::mat4& m) {
-    for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r)
-            if (!std::isfinite(m[c][r])) return false;
-    return true;
-}
 
 // Refuses non-finite densities, clamps negative ones to 0 (with a warning), refuses a grid that
 // holds no medium at all (every density 0).
@@ -99,7 +93,7 @@ void readGridFile(SceneMedium& m, ParamList& ps, const glm::mat4& ctm, const Sou
     m.nz = g.nz;
     m.density = std::move(g.density);
     glm::mat4 worldFromIndex = ctm * g.worldFromIndex;
-    if (!finiteMatrix(worldFromIndex) || glm::determinant(glm::dmat4(worldFromIndex)) == 0.0)
+    if (!allFinite(worldFromIndex) || glm::determinant(glm::dmat4(worldFromIndex)) == 0.0)
         throw SceneError(loc, "the grid's index-to-world transform (with the current transform) is singular");
     m.gridFromWorld = glm::translate(glm::mat4(1.0f), -glm::vec3(g.indexMin)) * glm::inverse(worldFromIndex);
     m.gridLo = glm::vec3(-1.0f);
@@ -129,7 +123,7 @@ SceneMedium parseMedium(const std::string& name, const std::string& type, const 
     m.sigmaS = coefficient(ps, "sigma_s", scale);
     m.g = ps.getFloat("g", 0.0f);
     if (!(m.g > -1.0f && m.g < 1.0f)) ps.fail("g", ps.describe(*ps.find("g")) + " must be in (-1, 1)");
-    if (!finiteMatrix(ctm) || glm::determinant(glm::dmat4(ctm)) == 0.0)
+    if (!allFinite(ctm) || glm::determinant(glm::dmat4(ctm)) == 0.0)
         throw SceneError(typeLoc, "the current transform is singular or not finite");
 
     if (type == "homogeneous") {
