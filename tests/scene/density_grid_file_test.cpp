@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -205,9 +206,19 @@ TEST(DensityGridFile, ErrorTruncatedFileNamesThePath) {
     fs::path dir = tempDir("truncated");
     openvdb::FloatGrid::Ptr g = floatGrid("density");
     for (int i = 0; i < 64; ++i) g->getAccessor().setValue(openvdb::Coord(i, i, i), float(i));
-    std::string path = writeGrids(dir / "g.vdb", {g});
-    fs::resize_file(path, fs::file_size(path) / 2);
-    EXPECT_TRUE(readFails(path, {"OpenVDB could not read it"}));
+    const std::string whole = writeGrids(dir / "g.vdb", {g});
+    const auto size = fs::file_size(whole);
+    // Every cut from just past the header to one byte short: where the cut lands decides what
+    // OpenVDB reads as a size, and a garbage size once surfaced as std::bad_alloc on CI.
+    const std::string path = (dir / "cut.vdb").string();
+    // OpenVDB's own reader returns a grid cut a few bytes short with its last values zeroed.
+    std::vector<uintmax_t> cuts = {size - 1, size - 29};
+    for (uintmax_t keep = 16; keep < size; keep += std::max<uintmax_t>(1, size / 97)) cuts.push_back(keep);
+    for (uintmax_t keep : cuts) {
+        fs::copy_file(whole, path, fs::copy_options::overwrite_existing);
+        fs::resize_file(path, keep);
+        EXPECT_TRUE(readFails(path, {"OpenVDB could not read it"})) << "cut at " << keep << " of " << size << " bytes";
+    }
 }
 
 TEST(DensityGridFile, ErrorNoDensityGridListsTheOthers) {

@@ -1,5 +1,7 @@
 #include "media/density_grid_file.h"
 
+#include <openvdb/io/Archive.h>
+#include <openvdb/io/GridDescriptor.h>
 #include <openvdb/openvdb.h>
 
 #include <algorithm>
@@ -10,14 +12,20 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <new>
 #include <stdexcept>
 
 namespace kettle {
 
 namespace {
 
+// Our own refusals, kept apart from what OpenVDB throws so the catch-all below never rewords them.
+struct DensityGridFileError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
 [[noreturn]] void fail(const std::string& path, const std::string& what) {
-    throw std::runtime_error(path + ": " + what);
+    throw DensityGridFileError(path + ": " + what);
 }
 
 std::string lowerExtension(const std::string& path) {
@@ -40,6 +48,47 @@ void checkReadableVdb(const std::string& path) {
     if (in.gcount() != 8 || std::memcmp(head, magic, 8) != 0) fail(path, "not an OpenVDB (.vdb) file");
 }
 
+// OpenVDB's File reader does not notice a file cut short inside the last grid: it returns the grid
+// with the missing values silently zeroed. The file's grid index records where every grid ends,
+// so read that index the way OpenVDB's File does (Archive's protected readers) and compare.
+class VdbGridIndex : public openvdb::io::Archive {
+public:
+    // The byte offset where the last grid ends, or -1 if the file records no offsets.
+    int64_t gridsEnd(std::istream& is) {
+        readHeader(is);
+        if (!inputHasGridOffsets()) return -1;
+        setFormatVersion(is);
+        setLibraryVersion(is);
+        setDataCompression(is);
+        openvdb::MetaMap().readMeta(is);
+        const int32_t count = readGridCount(is);
+        int64_t end = int64_t(is.tellg());
+        for (int32_t i = 0; i < count && is; ++i) {
+            openvdb::io::GridDescriptor grid;
+            grid.read(is);
+            end = std::max(end, grid.getEndPos());
+            is.seekg(grid.getEndPos());
+        }
+        return end;
+    }
+};
+
+void checkNotTruncated(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    const int64_t end = VdbGridIndex().gridsEnd(in);
+    if (!in) fail(path, "OpenVDB could not read it: the file is truncated (it ends inside its header or grid index)");
+    const auto size = int64_t(std::filesystem::file_size(path));
+    if (end > size)
+        fail(path, "OpenVDB could not read it: the file is truncated (its grid index says the grids end at byte " +
+                       std::to_string(end) + ", but it holds " + std::to_string(size) + " bytes)");
+}
+
+// OpenVDB's messages can quote garbage read from a corrupt file; keep them readable.
+std::string shortened(const std::string& what) {
+    const size_t limit = 200;
+    return what.size() <= limit ? what : what.substr(0, limit) + "...";
+}
+
 std::string quotedNames(const std::vector<std::string>& names) {
     if (names.empty()) return "the file holds no grids";
     std::string s = "the file holds ";
@@ -49,6 +98,7 @@ std::string quotedNames(const std::vector<std::string>& names) {
 
 DensityGridData readVdb(const std::string& path, size_t maxVoxels) {
     openvdb::initialize();  // registers the grid types; idempotent and thread-safe
+    checkNotTruncated(path);
     openvdb::io::File file(path);
     file.open(false);  // no delayed loading (memory mapping): readGrid reads the voxels at once
 
@@ -131,11 +181,20 @@ DensityGridData readDensityGridFile(const std::string& path, size_t maxVoxels) {
         fail(path, "NanoVDB (.nvdb) files are not supported (this build has no NanoVDB headers: "
                    "Debian 12's libopenvdb-dev does not ship them); convert the grid to OpenVDB (.vdb)");
     checkReadableVdb(path);
+    // A truncated or corrupt file: say which file, keep OpenVDB's reason. OpenVDB trusts the sizes
+    // it reads, so a corrupt one can surface as std::bad_alloc (seen on a CI machine with less
+    // memory) or another standard exception rather than an openvdb::Exception.
     try {
         return readVdb(path, maxVoxels);
+    } catch (const DensityGridFileError&) {
+        throw;
     } catch (const openvdb::Exception& e) {
-        // A truncated or corrupt file: say which file, keep OpenVDB's reason.
-        fail(path, std::string("OpenVDB could not read it: ") + e.what());
+        fail(path, "OpenVDB could not read it: " + shortened(e.what()));
+    } catch (const std::bad_alloc&) {
+        fail(path, "OpenVDB could not read it: a size read from the file is too large to allocate "
+                   "(the file is truncated or corrupt)");
+    } catch (const std::exception& e) {
+        fail(path, "OpenVDB could not read it: " + shortened(e.what()));
     }
 }
 
