@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(kettle LANGUAGES C CXX)
+project(kettle VERSION 0.6.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -75,7 +75,20 @@ target_link_libraries(kettle_core PUBLIC kettle_scene OpenCL::OpenCL
                       embree Threads::Threads)
 target_compile_options(kettle_core PRIVATE -Wall -Wextra)
 
-add_executable(kettle ${PROJECT_SOURCE_DIR}/src/host/cli/main.cpp)
+# The version partial films record and `kettle merge` compares (src/host/cli/version.h). Taken at
+# configure time: re-run cmake after committing for the new commit to show.
+set(KETTLE_VERSION ${PROJECT_VERSION})
+find_package(Git QUIET)
+if(GIT_FOUND AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  execute_process(COMMAND ${GIT_EXECUTABLE} -C ${PROJECT_SOURCE_DIR} describe --always --dirty --abbrev=12
+                  OUTPUT_VARIABLE KETTLE_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(KETTLE_GIT_DESCRIBE)
+    set(KETTLE_VERSION "${PROJECT_VERSION}+g${KETTLE_GIT_DESCRIBE}")
+  endif()
+endif()
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.cpp.in ${PROJECT_BINARY_DIR}/generated/version.cpp @ONLY)
+
+add_executable(kettle ${PROJECT_SOURCE_DIR}/src/host/cli/main.cpp ${PROJECT_BINARY_DIR}/generated/version.cpp)
 if(KETTLE_SANITIZE)
   target_sources(kettle PRIVATE ${PROJECT_SOURCE_DIR}/tests/sanitizers/sanitizer_defaults.cpp)
 endif()

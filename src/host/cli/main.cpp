@@ -1,13 +1,16 @@
-// kettle: command-line entry point. Subcommands: render, devices, compare, bench-bvh,
+// kettle: command-line entry point. Subcommands: render, merge, devices, compare, bench-bvh,
 // bench-glints, glint-ndf, make-normalmap.
 #include "bench/bench_bvh.h"
 #include "bench/bench_glints.h"
 #include "cl/runtime.h"
+#include "cli/version.h"
 #include "glints/glint_ndf_command.h"
 #include "glints/normalmap_generator.h"
+#include "render/film_merge.h"
 #include "render/image_io.h"
 #include "render/image_metrics.h"
 #include "render/renderer.h"
+#include "scene/file_io.h"
 #include "scene/scene.h"
 
 #include <CLI/CLI.hpp>
@@ -15,6 +18,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -63,35 +67,95 @@ struct RenderArgs {
     int glintFootprintSpp = 0;
     std::string mediaSampling = "mis";
     float marchStep = 1.0f;
+    std::string samples;  // "BEGIN:COUNT": render one shard of a longer render
 };
+
+struct SampleShard {
+    int begin = 0, count = 0;
+};
+
+// "BEGIN:COUNT" -> the shard; throws with the text and the rule it breaks.
+SampleShard parseSampleShard(const std::string& text) {
+    auto bad = [&](const std::string& why) {
+        throw std::runtime_error("--samples " + text + ": " + why + " (expected BEGIN:COUNT, e.g. 0:256)");
+    };
+    const size_t colon = text.find(':');
+    if (colon == std::string::npos) bad("no colon");
+    auto number = [&](const std::string& s, const char* what) -> long long {
+        if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) bad(std::string(what) + " is not a whole number");
+        if (s.size() > 10) bad(std::string(what) + " is too large");
+        return std::stoll(s);
+    };
+    const long long begin = number(text.substr(0, colon), "BEGIN"), count = number(text.substr(colon + 1), "COUNT");
+    if (count < 1) bad("COUNT must be at least 1");
+    if (count > kettle::kMaxSamplesPerPixel) bad("COUNT is over 2^24, the most one film counts");
+    if (begin + count > INT32_MAX) bad("sample indices run from 0 to 2^31 - 1");
+    return {(int)begin, (int)count};
+}
+
+// The options that change what a sample estimates: parts and checkpoints must agree on them.
+std::string estimatorOptions(const RenderArgs& a) {
+    char step[32];
+    std::snprintf(step, sizeof step, "%g", a.marchStep);
+    return "light-sampling=" + a.misMode + " media-sampling=" + a.mediaSampling + " march-step=" + step +
+           " glint-footprint=" + a.glintFootprint + " glint-footprint-spp=" + std::to_string(a.glintFootprintSpp);
+}
 
 int runRender(const RenderArgs& args) {
     // From the start, so an interrupt during parsing, BVH or kernel builds is an orderly stop too.
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     kettle::Scene scene = kettle::parseSceneFile(args.scene);
-    int spp = args.spp > 0 ? args.spp : scene.sampler.pixelSamples;
+    const bool shard = !args.samples.empty();
+    const SampleShard range = shard ? parseSampleShard(args.samples) : SampleShard{0, 0};
+    int spp = shard ? range.count : args.spp > 0 ? args.spp : scene.sampler.pixelSamples;
     std::string out = args.outfile;
     if (out.empty()) {
         std::filesystem::path f = scene.film.filename;
         out = f.is_absolute() ? f.string() : (std::filesystem::path(scene.directory) / f).string();
     }
     kettle::checkOutputPath(out);
+    if (shard && std::filesystem::path(out).extension() != ".exr")
+        throw std::runtime_error(out + ": --samples writes a partial film (the sums `kettle merge` combines), which is "
+                                       "an .exr; name the output *.exr");
     kettle::ocl::DeviceInfo dev = kettle::ocl::selectDevice(args.device);
-    std::fprintf(stderr, "kettle: rendering %s: %dx%d, %d spp, maxdepth %d, %zu triangles, %zu lights, %zu media\n",
-                 args.scene.c_str(), scene.film.xResolution, scene.film.yResolution, spp,
-                 scene.integrator.maxDepth, scene.triangleCount(), scene.lights.size(), scene.media.size());
+    if (shard)
+        std::fprintf(stderr, "kettle: rendering %s: %dx%d, samples [%d, %d) of each pixel, maxdepth %d, %zu triangles, "
+                             "%zu lights, %zu media\n",
+                     args.scene.c_str(), scene.film.xResolution, scene.film.yResolution, range.begin,
+                     range.begin + range.count, scene.integrator.maxDepth, scene.triangleCount(), scene.lights.size(),
+                     scene.media.size());
+    else
+        std::fprintf(stderr, "kettle: rendering %s: %dx%d, %d spp, maxdepth %d, %zu triangles, %zu lights, %zu media\n",
+                     args.scene.c_str(), scene.film.xResolution, scene.film.yResolution, spp,
+                     scene.integrator.maxDepth, scene.triangleCount(), scene.lights.size(), scene.media.size());
     std::fprintf(stderr, "kettle: device [%d] %s / %s\n", dev.index, dev.platformName.c_str(), dev.deviceName.c_str());
+
+    kettle::FilmProvenance provenance;
+    provenance.sceneFingerprint = kettle::fingerprintFiles(scene.inputFiles);
+    provenance.kettleVersion = kettleVersion();
+    provenance.estimator = estimatorOptions(args);
+    provenance.device = dev.platformName + " / " + dev.deviceName;
 
     kettle::FilmState resumed;
     if (!args.resume.empty()) {
         resumed = kettle::readCheckpoint(args.resume);
+        if (shard && resumed.sampleBegin != range.begin)
+            throw std::runtime_error(args.resume + ": holds samples from " + std::to_string(resumed.sampleBegin) +
+                                     ", not from " + std::to_string(range.begin) + " as --samples " + args.samples + " asks");
+        if (shard && resumed.spp >= spp) {
+            // A requeued shard whose part is complete: nothing to do, and nothing to overwrite.
+            std::fprintf(stderr, "kettle: %s already holds samples [%d, %d): nothing to render\n", args.resume.c_str(),
+                         resumed.sampleBegin, resumed.sampleBegin + resumed.spp);
+            return 0;
+        }
         if (resumed.spp >= spp)
             throw std::runtime_error(args.resume + ": already holds " + std::to_string(resumed.spp) +
                                      " spp; ask for more with --spp");
-        std::fprintf(stderr, "kettle: resuming %s at sample %d\n", args.resume.c_str(), resumed.spp);
+        std::fprintf(stderr, "kettle: resuming %s at sample %d\n", args.resume.c_str(), resumed.sampleBegin + resumed.spp);
     }
-    const std::string checkpoint = kettle::checkpointPathFor(out);
+    // A shard's output is its partial film, rewritten in place at checkpoints.
+    const std::string checkpoint = shard ? out : kettle::checkpointPathFor(out);
     kettle::ToneMap tone;
     tone.curve = kettle::parseToneCurve(args.toneCurve);
     tone.exposure = args.exposure;
@@ -102,6 +166,8 @@ int runRender(const RenderArgs& args) {
     auto start = std::chrono::steady_clock::now();
     kettle::RenderOptions opt;
     opt.spp = spp;
+    opt.sampleBegin = range.begin;
+    opt.provenance = provenance;
     // A resumed render keeps its checkpoint's seed unless --seed says otherwise (then it is refused).
     opt.seed = (!args.resume.empty() && !args.seedGiven) ? resumed.seed : args.seed;
     opt.stopRequested = &g_stop;
@@ -116,7 +182,7 @@ int runRender(const RenderArgs& args) {
     opt.checkpointSeconds = args.checkpointSeconds;
     opt.onCheckpoint = [&](const kettle::FilmState& film) {
         kettle::writeCheckpoint(checkpoint, film);
-        kettle::writeImage(out, film.toImage(), args.variance, tone);
+        if (!shard) kettle::writeImage(out, film.toImage(), args.variance, tone);
     };
     if (!args.quiet)
         opt.onProgress = [&](int done, int total) {
@@ -132,8 +198,17 @@ int runRender(const RenderArgs& args) {
         return 130;
     }
 
-    kettle::writeImage(out, img, args.variance, tone);
-    if (stats.interrupted || args.checkpointSeconds > 0.0) {
+    if (shard) {
+        kettle::writeCheckpoint(out, film);
+        if (stats.interrupted)
+            std::fprintf(stderr, "\nkettle: interrupted: wrote %s with samples [%d, %d) of [%d, %d) (continue with "
+                                 "--resume %s --samples %s)\n",
+                         out.c_str(), film.sampleBegin, film.sampleBegin + film.spp, range.begin,
+                         range.begin + range.count, out.c_str(), args.samples.c_str());
+    } else {
+        kettle::writeImage(out, img, args.variance, tone);
+    }
+    if (!shard && (stats.interrupted || args.checkpointSeconds > 0.0)) {
         // An interrupted render can be resumed from here; a finished one keeps its final state.
         kettle::writeCheckpoint(checkpoint, film);
         if (stats.interrupted)
@@ -150,6 +225,38 @@ int runRender(const RenderArgs& args) {
                      (unsigned long long)stats.nonfinite);
     std::fprintf(stderr, "kettle: wrote %s\n", out.c_str());
     return stats.interrupted ? 130 : 0;
+}
+
+struct MergeArgs {
+    std::vector<std::string> parts;
+    std::string outfile;
+    long long spp = 0;
+    bool allowGaps = false;
+    bool variance = false;
+    std::string toneCurve = "clamp";
+    float exposure = 0.0f;
+};
+
+int runMerge(const MergeArgs& a) {
+    kettle::checkOutputPath(a.outfile);
+    kettle::MergeRequest req;
+    req.parts = a.parts;
+    req.expectedSpp = a.spp;
+    req.allowGaps = a.allowGaps;
+    kettle::MergedFilm merged = kettle::mergeFilmParts(req);
+    std::string held;
+    for (const kettle::SampleRange& r : merged.held) held += " " + kettle::describe(r);
+    std::fprintf(stderr, "kettle: merged %zu part%s: samples%s, %d spp\n", a.parts.size(), a.parts.size() == 1 ? "" : "s", held.c_str(), merged.film.spp);
+    for (const kettle::SampleRange& m : merged.missing)
+        std::fprintf(stderr, "kettle: warning: missing samples %s: the image holds %d spp\n", kettle::describe(m).c_str(),
+                     merged.film.spp);
+    for (const std::string& d : merged.devices) std::fprintf(stderr, "kettle: rendered on %s\n", d.empty() ? "(unknown)" : d.c_str());
+    kettle::ToneMap tone;
+    tone.curve = kettle::parseToneCurve(a.toneCurve);
+    tone.exposure = a.exposure;
+    kettle::writeImage(a.outfile, merged.film.toImage(), a.variance, tone);
+    std::fprintf(stderr, "kettle: wrote %s\n", a.outfile.c_str());
+    return 0;
 }
 
 struct CompareArgs {
@@ -203,6 +310,7 @@ int runDevices() {
 int main(int argc, char** argv) {
     CLI::App app{"kettle: an OpenCL path tracer for glints and steam (pbrt-v4 scene subset)"};
     app.require_subcommand(1);
+    app.set_version_flag("--version", std::string("kettle ") + kettleVersion());
 
     RenderArgs r;
     CLI::App* render = app.add_subcommand("render", "Render a pbrt-v4 scene file");
@@ -242,6 +350,27 @@ int main(int argc, char** argv) {
                        "Each sample's glint footprint is 1/N of the pixel (default: the Sampler's pixelsamples; 1: the "
                        "whole pixel per sample, least noise, a slightly wider pixel filter)")
         ->check(CLI::Range(1, 1 << 20));
+
+    render->add_option("--samples", r.samples,
+                       "Render samples BEGIN .. BEGIN+COUNT-1 of every pixel (BEGIN:COUNT) and write them as a partial "
+                       "film (.exr) for `kettle merge`: one shard of a render split across machines. SIGTERM writes "
+                       "the samples finished; --resume PART --samples BEGIN:COUNT continues it")
+        ->excludes("--spp");
+
+    MergeArgs mg;
+    CLI::App* merge = app.add_subcommand(
+        "merge", "Combine partial films (`kettle render --samples`) of one render into its image, exactly");
+    merge->add_option("parts", mg.parts, "Partial films (.exr) of disjoint sample ranges")->required()->check(CLI::ExistingFile);
+    merge->add_option("--outfile,-o", mg.outfile, "Output image: .exr (linear) or .png (tone-mapped)")->required();
+    merge->add_option("--spp", mg.spp, "The parts should cover samples 0 .. N-1: a range missing at the end is reported too")
+        ->check(CLI::Range(1, 1 << 24));
+    merge->add_flag("--allow-gaps", mg.allowGaps, "Merge what there is when sample ranges are missing (they are listed)");
+    merge->add_flag("--variance", mg.variance, "EXR only: add channels variance.R/G/B");
+    merge->add_option("--tonemap", mg.toneCurve, "PNG only: clamp (default), reinhard, aces")
+        ->check(CLI::IsMember({"clamp", "reinhard", "aces"}));
+    merge->add_option("--exposure", mg.exposure, "PNG only: scale by 2^EV before the tone map");
+    merge->footer("Refuses parts of different scenes (a fingerprint of every file the scene reads), seeds, kettle "
+                  "versions,\nrender options or resolutions, and overlapping ranges, naming the files.");
 
     CLI::App* devices = app.add_subcommand("devices", "List OpenCL platforms and devices");
     devices->footer("Each device: \"[INDEX] PLATFORM / DEVICE\", then \"    TYPE, VERSION, N compute units, X.X GiB, fp64 yes|no\".\n"
@@ -306,6 +435,7 @@ int main(int argc, char** argv) {
     try {
         r.seedGiven = render->count("--seed") > 0;
         if (render->parsed()) return runRender(r);
+        if (merge->parsed()) return runMerge(mg);
         if (devices->parsed()) return runDevices();
         if (compare->parsed()) return runCompare(c);
         if (bench->parsed()) return kettle::runBenchBvh(b);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <stdexcept>
 
@@ -137,6 +138,12 @@ void writeCheckpoint(const std::string& path, const FilmState& film) {
     spec.attribute("kettle:checkpoint", 1);
     spec.attribute("kettle:spp", film.spp);
     spec.attribute("kettle:seed", (int)film.seed);
+    spec.attribute("kettle:sample_begin", film.sampleBegin);
+    const FilmProvenance& from = film.provenance;
+    spec.attribute("kettle:scene_fingerprint", from.sceneFingerprint);
+    spec.attribute("kettle:version", from.kettleVersion);
+    spec.attribute("kettle:estimator", from.estimator);
+    spec.attribute("kettle:device", from.device);
     spec.attribute("compression", "zip");
     std::vector<float> all(pixels * 8);
     for (size_t p = 0; p < pixels; ++p)
@@ -151,7 +158,7 @@ void writeCheckpoint(const std::string& path, const FilmState& film) {
     if (ec) throw std::runtime_error(path + ": cannot move the checkpoint into place: " + ec.message());
 }
 
-FilmState readCheckpoint(const std::string& path) {
+FilmState readCheckpoint(const std::string& path, bool withSums) {
     auto in = OIIO::ImageInput::open(path);
     if (!in) throw std::runtime_error(path + ": cannot read checkpoint: " + OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();
@@ -162,6 +169,16 @@ FilmState readCheckpoint(const std::string& path) {
     film.height = spec.height;
     film.spp = spec.get_int_attribute("kettle:spp", 0);
     film.seed = (uint32_t)spec.get_int_attribute("kettle:seed", 0);
+    film.sampleBegin = spec.get_int_attribute("kettle:sample_begin", 0);
+    FilmProvenance& from = film.provenance;
+    from.sceneFingerprint = spec.get_string_attribute("kettle:scene_fingerprint");
+    from.kettleVersion = spec.get_string_attribute("kettle:version");
+    from.estimator = spec.get_string_attribute("kettle:estimator");
+    from.device = spec.get_string_attribute("kettle:device");
+    if (film.spp < 0 || film.sampleBegin < 0 || film.spp > INT32_MAX - film.sampleBegin)
+        throw std::runtime_error(path + ": the checkpoint's sample range [" + std::to_string(film.sampleBegin) + ", +" +
+                                 std::to_string(film.spp) + ") is not valid");
+    if (!withSums) return film;
     const size_t pixels = (size_t)film.width * film.height;
     std::vector<float> all(pixels * 8);
     if (!in->read_image(0, 0, 0, 8, OIIO::TypeDesc::FLOAT, all.data()))

@@ -30,11 +30,13 @@ ToneMap::Curve parseToneCurve(const std::string& name);
 void writeImage(const std::string& path, const Image& img, bool withVariance = false, const ToneMap& tone = {});
 Image readImageRgb(const std::string& path);
 
-// Checkpoints: the film's running sums as an 8-channel float EXR (sum.R/G/B/W, m2.R/G/B/N) with
-// spp and seed in the metadata. Written to a temporary file and renamed, so a kill during the
-// write leaves the previous checkpoint intact.
+// Checkpoints and shard partials: the film's running sums as an 8-channel float EXR (sum.R/G/B/W,
+// m2.R/G/B/N) with the sample range, seed and provenance in the metadata (kettle:spp,
+// kettle:sample_begin, kettle:seed, kettle:scene_fingerprint, kettle:version, kettle:estimator,
+// kettle:device). Written to a temporary file and renamed, so a kill during the write leaves the
+// previous checkpoint intact. withSums = false reads the metadata only.
 void writeCheckpoint(const std::string& path, const FilmState& film);
-FilmState readCheckpoint(const std::string& path);
+FilmState readCheckpoint(const std::string& path, bool withSums = true);
 
 // "out.png" -> "out.checkpoint.exr": where `kettle render` keeps the checkpoint of an output.
 std::string checkpointPathFor(const std::string& outputPath);

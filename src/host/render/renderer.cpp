@@ -224,6 +224,8 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
     film.width = (int)params.width;
     film.height = (int)params.height;
     film.seed = options.seed;
+    film.sampleBegin = options.sampleBegin;
+    film.provenance = options.provenance;
     if (resume) {
         if (resume->width != film.width || resume->height != film.height)
             throw std::runtime_error("cannot resume: the checkpoint is " + std::to_string(resume->width) + "x" +
@@ -232,6 +234,20 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
         if (resume->seed != options.seed)
             throw std::runtime_error("cannot resume: the checkpoint was rendered with seed " +
                                      std::to_string(resume->seed) + ", not " + std::to_string(options.seed));
+        const FilmProvenance &was = resume->provenance, &now = options.provenance;
+        if (was.sceneFingerprint != now.sceneFingerprint)
+            throw std::runtime_error("cannot resume: the checkpoint was rendered from other scene files (fingerprint " +
+                                     was.sceneFingerprint + ", now " + now.sceneFingerprint + ")");
+        if (was.kettleVersion != now.kettleVersion)
+            throw std::runtime_error("cannot resume: the checkpoint was rendered by kettle " + was.kettleVersion +
+                                     ", this is " + now.kettleVersion);
+        if (was.estimator != now.estimator)
+            throw std::runtime_error("cannot resume: the checkpoint was rendered with options \"" + was.estimator +
+                                     "\", not \"" + now.estimator + "\"");
+        if (resume->sampleBegin != options.sampleBegin)
+            throw std::runtime_error("cannot resume: the checkpoint holds samples from " +
+                                     std::to_string(resume->sampleBegin) + ", this render starts at " +
+                                     std::to_string(options.sampleBegin));
         if (resume->accum.size() != pixels * 4 || resume->accumSq.size() != pixels * 4)
             throw std::runtime_error("cannot resume: the checkpoint's film data has the wrong size");
         accum.write(resume->accum.data(), pixels * 16);
@@ -265,6 +281,9 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
     int done = film.spp;
     if (options.spp > kMaxSamplesPerPixel)
         throw std::runtime_error(std::to_string(options.spp) + " samples per pixel asked for; kettle takes at most 2^24");
+    if (options.sampleBegin < 0 || options.spp > INT32_MAX - options.sampleBegin)
+        throw std::runtime_error("samples [" + std::to_string(options.sampleBegin) + ", +" + std::to_string(options.spp) +
+                                 ") asked for; sample indices run from 0 to 2^31 - 1");
     const int perLaunch = options.samplesPerLaunch > 0 ? options.samplesPerLaunch
                                                        : (int)std::max<size_t>(1, (size_t(1) << 18) / pixels);
     // Each launch covers at most kMaxPixelSamplesPerLaunch pixel-samples: big films go in slices.
@@ -274,7 +293,7 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
             stats.interrupted = true;
             break;
         }
-        params.sample_begin = (uint32_t)done;
+        params.sample_begin = (uint32_t)(options.sampleBegin + done);
         params.sample_count = (uint32_t)std::min(perLaunch, options.spp - done);
         for (size_t begin = 0; begin < pixels; begin += slice) {
             params.pixel_begin = (uint32_t)begin;

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace kettle {
@@ -33,20 +34,33 @@ constexpr uint64_t kMaxPixels = 1ull << 31;       // pixel indices are 32-bit on
 constexpr int kMaxSamplesPerPixel = 1 << 24;      // the film counts samples in float: exact to 2^24
 constexpr size_t kMaxPixelSamplesPerLaunch = 1u << 20;  // bounds one launch (GPU watchdogs)
 
+// What a film's sums were rendered from, so parts that do not belong together are refused (by
+// --resume and `kettle merge`). Empty fields: unknown (a film made in memory).
+struct FilmProvenance {
+    std::string sceneFingerprint;  // fingerprintFiles(Scene::inputFiles)
+    std::string kettleVersion;     // KETTLE_VERSION of the binary
+    std::string estimator;         // the options that change what a sample estimates, as text
+    std::string device;            // where it ran: recorded, not compared (any device may help)
+};
+
 // The film's running sums, exactly as the kernel keeps them: per pixel (sum w L.rgb, sum w) and
-// (M2 of w L.rgb, sample count). Enough to resume a render where it stopped, bit for bit.
+// (M2 of w L.rgb, sample count). Enough to resume a render where it stopped, bit for bit, or to
+// merge shards that rendered disjoint sample ranges (render/film_merge.h).
 struct FilmState {
     int width = 0, height = 0;
-    int spp = 0;            // samples per pixel accumulated (the next sample index)
+    int sampleBegin = 0;    // the sums hold samples [sampleBegin, sampleBegin + spp) of every pixel
+    int spp = 0;            // samples per pixel accumulated
     uint32_t seed = 0;
     std::vector<float> accum, accumSq;  // 4 floats per pixel each
+    FilmProvenance provenance;
 
     // The image the sums stand for (pixel estimates and their variances).
     Image toImage() const;
 };
 
 struct RenderOptions {
-    int spp = 16;
+    int spp = 16;         // samples per pixel to take: sample indices [sampleBegin, sampleBegin + spp)
+    int sampleBegin = 0;  // > 0: a shard of a longer render (`kettle render --samples BEGIN:COUNT`)
     uint32_t seed = 0;
     uint32_t misMode = MIS_BOTH;  // MIS_LIGHT_ONLY / MIS_BSDF_ONLY: one technique only (tests, charts)
     uint32_t mediaSampling = MEDIA_SAMPLING_MIS;  // MEDIA_SAMPLING_*: how media reach the lights
@@ -62,6 +76,8 @@ struct RenderOptions {
     const std::atomic<bool>* stopRequested = nullptr;
     // Upper bound of pixels x samples in one kernel launch (tests force small slices).
     size_t maxPixelSamplesPerLaunch = kMaxPixelSamplesPerLaunch;
+    // Stamped on the film; a resumed film must match it (except its device).
+    FilmProvenance provenance;
     // Called with the film so far every checkpointSeconds (> 0) of rendering.
     double checkpointSeconds = 0.0;
     std::function<void(const FilmState&)> onCheckpoint;
@@ -107,9 +123,10 @@ public:
     // Throws std::runtime_error with the sizes involved when the scene or film would not fit the
     // device's memory, or the film exceeds kMaxPixels.
     Renderer(ocl::Context& ctx, const Scene& scene);
-    // Renders options.spp samples per pixel in total. With `resume` (a FilmState of this scene's
-    // size and options.seed), continues from resume->spp: the result equals an uninterrupted
-    // render. `final`, when given, receives the film's sums at the end.
+    // Renders samples [options.sampleBegin, options.sampleBegin + options.spp) of every pixel.
+    // With `resume` (a FilmState of this scene's size, options.seed and options.sampleBegin),
+    // continues after its resume->spp samples: the result equals an uninterrupted render. `final`,
+    // when given, receives the film's sums at the end.
     Image render(const RenderOptions& options, RenderStats& stats, const FilmState* resume = nullptr,
                  FilmState* final = nullptr);
 

@@ -1,10 +1,14 @@
 #include "scene/file_io.h"
 
 #include <cerrno>
+#include <cinttypes>
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 namespace kettle {
 
@@ -32,6 +36,42 @@ std::optional<std::string> readWholeFile(const std::string& path, std::string* w
         return std::nullopt;
     }
     return std::move(ss).str();
+}
+
+namespace {
+
+struct Fnv1a64 {
+    uint64_t h = 0xcbf29ce484222325ull;
+    void add(const unsigned char* p, size_t n) {
+        for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+    }
+    void add(uint64_t v) {
+        unsigned char b[8];
+        for (int i = 0; i < 8; ++i) b[i] = (unsigned char)(v >> (8 * i));
+        add(b, 8);
+    }
+};
+
+}  // namespace
+
+std::string fingerprintFiles(const std::vector<std::string>& paths) {
+    Fnv1a64 hash;
+    std::vector<unsigned char> buf(1 << 16);
+    for (const std::string& path : paths) {
+        std::error_code ec;
+        const auto size = std::filesystem::file_size(path, ec);
+        std::ifstream in(path, std::ios::binary);
+        if (ec || !in) throw std::runtime_error(path + ": cannot be read to fingerprint the scene");
+        hash.add((uint64_t)size);  // so file boundaries count: "ab" + "c" differs from "a" + "bc"
+        while (in) {
+            in.read(reinterpret_cast<char*>(buf.data()), (std::streamsize)buf.size());
+            hash.add(buf.data(), (size_t)in.gcount());
+        }
+        if (in.bad()) throw std::runtime_error(path + ": read error while fingerprinting the scene");
+    }
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016" PRIx64, hash.h);
+    return hex;
 }
 
 }  // namespace kettle

@@ -263,12 +263,17 @@ private:
         return v;
     }
 
-    // A path from the scene, resolved as pbrt-v4 does: relative to the main file's directory.
-    std::string resolve(const std::string& path) const {
+    // A file the scene reads, resolved as pbrt-v4 does (relative to the main file's directory)
+    // and recorded in Scene::inputFiles, whose contents fingerprint the render.
+    std::string resolve(const std::string& path) {
         namespace fs = std::filesystem;
         fs::path p(path);
-        if (p.is_absolute() || scene_.directory.empty()) return path;
-        return (fs::path(scene_.directory) / p).lexically_normal().string();
+        std::string resolved = p.is_absolute() || scene_.directory.empty()
+                                   ? path
+                                   : (fs::path(scene_.directory) / p).lexically_normal().string();
+        std::vector<std::string>& files = scene_.inputFiles;
+        if (std::find(files.begin(), files.end(), resolved) == files.end()) files.push_back(resolved);
+        return resolved;
     }
 
     // --- Options ---------------------------------------------------------------------------------
@@ -1020,7 +1025,9 @@ Scene parseSceneFile(const std::string& path) {
     if (!text) throw SceneError(SourceLoc{path, 0, 0}, "cannot read scene file: " + why);
     std::string dir = std::filesystem::path(path).parent_path().string();
     Parser parser(path, dir.empty() ? "." : dir);
-    return parser.run(std::move(*text));
+    Scene scene = parser.run(std::move(*text));
+    scene.inputFiles.insert(scene.inputFiles.begin(), path);
+    return scene;
 }
 
 }  // namespace kettle

@@ -188,6 +188,9 @@ struct Scene {
     std::vector<SceneMedium> media;
     int cameraMedium = -1;                 // the outside medium current at Camera, or -1
     std::vector<std::string> warnings;     // "file:line:col: message", for the CLI to print
+    // Every file the scene read (the main file first, then includes, meshes, images, grids, in
+    // the order first read): what sceneFingerprint hashes.
+    std::vector<std::string> inputFiles;
 
     size_t triangleCount() const;
 };
