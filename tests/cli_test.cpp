@@ -332,6 +332,106 @@ TEST(Cli, InterruptedRenderKeepsAccumulatedImage) {
     fs::remove(checkpoint);
 }
 
+// A shard (--samples BEGIN:COUNT) stopped by SIGTERM, as Slurm stops a job at its time limit or
+// on preemption, writes its partial film with the samples it finished (exit 130); resumed, it
+// ends with the same sums, bit for bit, as the shard rendered in one go.
+TEST(Cli, ShardStoppedBySigtermKeepsItsSamplesAndResumesExactly) {
+    fs::path dir = fs::temp_directory_path() / ("kettle_cli_shard_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    const std::string part = (dir / "part.exr").string(), whole = (dir / "whole.exr").string();
+    pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+        int devnull = open("/dev/null", O_WRONLY);
+        dup2(devnull, 1);
+        dup2(devnull, 2);
+        // About 170 samples per pass at 48x32: 4000 samples take some seconds on two cores.
+        execl(KETTLE_BINARY, KETTLE_BINARY, "render", kSmallScene.c_str(), "--samples", "3:4000", "--seed", "2", "-q",
+              "--checkpoint", "0.3", "-o", part.c_str(), (char*)nullptr);
+        _exit(127);
+    }
+    for (int i = 0; i < 1200 && !fs::exists(part); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (!fs::exists(part)) {
+        kill(pid, SIGKILL);
+        waitpid(pid, nullptr, 0);
+        FAIL() << "no partial film within 24 s";
+    }
+    kill(pid, SIGTERM);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status));
+    ASSERT_EQ(WEXITSTATUS(status), 130) << "the shard finished before the signal: make it longer";
+    FilmState stopped = readCheckpoint(part);
+    EXPECT_EQ(stopped.sampleBegin, 3);
+    EXPECT_GT(stopped.spp, 0);
+    EXPECT_LT(stopped.spp, 4000);
+
+    CliRun resumed = runKettle("render " + kSmallScene + " --samples 3:4000 --seed 2 -q --resume " + part + " -o " + part);
+    ASSERT_EQ(resumed.exitCode, 0) << resumed.output;
+    CliRun again = runKettle("render " + kSmallScene + " --samples 3:4000 --seed 2 -q --resume " + part + " -o " + part);
+    EXPECT_EQ(again.exitCode, 0) << "a complete shard resumed (a requeued task) has nothing to do";
+    EXPECT_NE(again.output.find("nothing to render"), std::string::npos) << again.output;
+    ASSERT_EQ(runKettle("render " + kSmallScene + " --samples 3:4000 --seed 2 -q -o " + whole).exitCode, 0);
+    FilmState a = readCheckpoint(part), b = readCheckpoint(whole);
+    EXPECT_EQ(a.sampleBegin, 3);
+    EXPECT_EQ(a.spp, 4000);
+    EXPECT_EQ(a.accum, b.accum);
+    EXPECT_EQ(a.accumSq, b.accumSq);
+    fs::remove_all(dir);
+}
+
+// `kettle merge` on the command line: the parts of a split render give the image with every
+// sample; a missing range is named and refused (exit 1) unless --allow-gaps; a changed scene
+// file cannot resume a part; --samples takes BEGIN:COUNT into an .exr only.
+TEST(Cli, MergeCombinesShardsAndNamesWhatIsMissing) {
+    fs::path dir = fs::temp_directory_path() / ("kettle_cli_merge_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    auto at = [&](const std::string& name) { return (dir / name).string(); };
+    for (const char* range : {"0:5", "5:3", "8:8"})
+        ASSERT_EQ(runKettle("render " + kSmallScene + " --samples " + std::string(range) + " --seed 6 -q -o " +
+                            at("part-" + std::string(range).substr(0, std::string(range).find(':')) + ".exr"))
+                      .exitCode,
+                  0);
+    CliRun merged = runKettle("merge " + at("part-8.exr") + " " + at("part-0.exr") + " " + at("part-5.exr") +
+                              " --spp 16 -o " + at("merged.exr"));
+    ASSERT_EQ(merged.exitCode, 0) << merged.output;
+    EXPECT_EQ(readImageRgb(at("merged.exr")).spp, 16);
+
+    CliRun gap = runKettle("merge " + at("part-0.exr") + " " + at("part-8.exr") + " --spp 20 -o " + at("gap.exr"));
+    EXPECT_EQ(gap.exitCode, 1);
+    EXPECT_NE(gap.output.find("missing samples [5, 8)"), std::string::npos) << gap.output;
+    EXPECT_NE(gap.output.find("missing samples [16, 20)"), std::string::npos) << gap.output;
+    EXPECT_FALSE(fs::exists(at("gap.exr")));
+    CliRun allowed = runKettle("merge " + at("part-0.exr") + " " + at("part-8.exr") + " --allow-gaps -o " + at("gap.exr"));
+    EXPECT_EQ(allowed.exitCode, 0) << allowed.output;
+    EXPECT_EQ(readImageRgb(at("gap.exr")).spp, 13);
+
+    // The scene's fingerprint covers its files: a changed copy cannot continue the part.
+    const std::string scene = at("scene.pbrt");
+    fs::copy_file(kSmallScene, scene);
+    ASSERT_EQ(runKettle("render " + scene + " --samples 0:2 --seed 6 -q -o " + at("p.exr")).exitCode, 0);
+    std::ofstream(scene, std::ios::app) << "# edited\n";
+    CliRun changed = runKettle("render " + scene + " --samples 0:4 --seed 6 -q --resume " + at("p.exr") + " -o " + at("p.exr"));
+    EXPECT_EQ(changed.exitCode, 1);
+    EXPECT_NE(changed.output.find("other scene files"), std::string::npos) << changed.output;
+    // A part rendered from the edited file does not merge with the others (the unedited copy's
+    // p.exr would: the fingerprint is of the files' contents, wherever they live).
+    ASSERT_EQ(runKettle("render " + scene + " --samples 16:2 --seed 6 -q -o " + at("q.exr")).exitCode, 0);
+    CliRun otherScene = runKettle("merge " + at("part-8.exr") + " " + at("q.exr") + " -o " + at("x.exr"));
+    EXPECT_EQ(otherScene.exitCode, 1);
+    EXPECT_NE(otherScene.output.find("not parts of one render"), std::string::npos) << otherScene.output;
+
+    for (const char* bad : {"5", "a:3", "3:0", "-1:4"}) {
+        CliRun r = runKettle("render " + kSmallScene + " --samples " + bad + " -q -o " + at("bad.exr"));
+        EXPECT_EQ(r.exitCode, 1) << bad;
+        EXPECT_NE(r.output.find("--samples"), std::string::npos) << r.output;
+    }
+    CliRun png = runKettle("render " + kSmallScene + " --samples 0:2 -q -o " + at("bad.png"));
+    EXPECT_EQ(png.exitCode, 1);
+    EXPECT_NE(png.output.find("partial film"), std::string::npos) << png.output;
+    fs::remove_all(dir);
+}
+
 // The glint tools: make-normalmap writes a map, glint-ndf draws its P-NDF and reports the kernel
 // against the double reference; bad arguments and missing maps exit 1 with a message.
 TEST(Cli, GlintToolsWriteTheirImagesAndRefuseBadInput) {

@@ -150,6 +150,13 @@ done
 sbatch=$(command -v sbatch 2>/dev/null) || { ((dry_run)) && sbatch=sbatch; } ||
     die "sbatch not found on PATH: is the Slurm client installed (and SLURM_CONF set, off a cluster)?"
 
+case $parts in
+    *[\"$'\n']*) die "--out '$out': the path must not hold a double quote or a newline (#SBATCH lines)" ;;
+esac
+logs_pattern=${parts//%/%%}/logs   # % starts a Slurm file name pattern
+name=${out##*/}
+name=${name%.*}
+name=${name//[^A-Za-z0-9._-]/_}
 last=$((shards - 1))
 width=${#last}   # part-<i> zero-padded to the digits of K-1, so the names sort by index
 q() { printf '%q' "$1"; }
@@ -161,16 +168,20 @@ shards=$shards
 render_args=${render_arr[*]}"
 
 shard_script="#!/bin/bash
+#SBATCH --job-name=\"kettle-shard-$name\"
+#SBATCH --output=\"$logs_pattern/%A_%a.log\"
+#SBATCH --open-mode=append
+#SBATCH --chdir=\"$parts\"
 # kettle shard, written by $prog: array task i of K renders samples
 # [floor(i*N/K), floor((i+1)*N/K)) into $(q "$parts")/part-<i>.exr.
-# Resubmit one task with: sbatch --array=i $(q "$parts/shard.sbatch")
+# Resubmit some tasks with: sbatch --array=2,5 [your sbatch options] $(q "$parts/shard.sbatch")
 set -euo pipefail
 kettle=$(q "$kettle")
 scene=$(q "$scene")
 parts=$(q "$parts")
 spp=$spp shards=$shards width=$width
 render_args=($(for a in "${render_arr[@]}"; do printf '%q ' "$a"; done))
-i=\${SLURM_ARRAY_TASK_ID:?not a Slurm array task: submit with sbatch --array=0-$last \$0}
+i=\${SLURM_ARRAY_TASK_ID:?not a Slurm array task: submit with sbatch --array=0-$last $(q "$parts/shard.sbatch")}
 if ((i < 0 || i >= shards)); then
     echo \"kettle-shard: array task \$i is outside 0-$last\" >&2
     exit 1
@@ -192,7 +203,13 @@ exec \"\$kettle\" \"\${args[@]}\"
 "
 
 merge_script="#!/bin/bash
+#SBATCH --job-name=\"kettle-merge-$name\"
+#SBATCH --output=\"$logs_pattern/merge-%j.log\"
+#SBATCH --open-mode=append
+#SBATCH --chdir=\"$parts\"
+#SBATCH --kill-on-invalid-dep=yes
 # kettle merge, written by $prog: merges the parts of $(q "$parts") into $(q "$out").
+# Resubmit with: sbatch [--dependency=afterok:ARRAYJOB] [your sbatch options] $(q "$parts/merge.sbatch")
 set -euo pipefail
 kettle=$(q "$kettle")
 parts=$(q "$parts")
@@ -213,14 +230,12 @@ echo \"kettle-merge: wrote \$out at \$(date +%s.%N)\" >&2
 "
 
 array_spec=0-$last${max_running:+%$max_running}
-name=${out##*/}
-name=${name%.*}
-shard_cmd=("$sbatch" --parsable "--job-name=kettle-shard-$name" "${sbatch_opts[@]}" "--array=$array_spec"
-           "--output=$parts/logs/%A_%a.log" --open-mode=append "--chdir=$parts" "$parts/shard.sbatch")
+# The job name, log files, working folder (and the merge's --kill-on-invalid-dep) are
+# #SBATCH lines of the two scripts, so that a resubmission by hand keeps them.
+shard_cmd=("$sbatch" --parsable "${sbatch_opts[@]}" "--array=$array_spec" "$parts/shard.sbatch")
 merge_command() {  # ARRAY_JOB_ID
-    merge_cmd=("$sbatch" --parsable "--job-name=kettle-merge-$name" "${sbatch_opts[@]}"
-               "--dependency=afterok:$1" --kill-on-invalid-dep=yes
-               "--output=$parts/logs/merge-%j.log" --open-mode=append "--chdir=$parts" "$parts/merge.sbatch")
+    merge_cmd=("$sbatch" --parsable "${sbatch_opts[@]}" "--dependency=afterok:$1" --kill-on-invalid-dep=yes
+               "$parts/merge.sbatch")
 }
 
 if ((dry_run)); then
