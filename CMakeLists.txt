@@ -131,6 +131,12 @@ if(KETTLE_BUILD_TESTS)
   add_test(NAME Oclgrind.KernelsAndTinyRender
            COMMAND ${PROJECT_SOURCE_DIR}/tests/oclgrind/run_oclgrind.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(Oclgrind.KernelsAndTinyRender PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+  # Sharded renders through a real one-machine Slurm (tests/slurm): scripts/slurm/render-array.sh,
+  # kettle render --samples, kettle merge; skipped (77) without slurm-wlm and munge, or as non-root.
+  add_test(NAME Slurm.ShardedRenderArrayAndMerge
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/slurm/slurm_test.sh $<TARGET_FILE:kettle> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Slurm.ShardedRenderArrayAndMerge PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/kernel-cache")
   gtest_discover_tests(kettle_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/kernel-cache")
 endif()

@@ -30,6 +30,8 @@ Options:
   --render-args "ARGS"  more kettle render flags for every shard, split on blanks
                         (e.g. "--seed 7 --device pocl"); no quoting inside
   --max-running M       at most M shards at once (--array=0-(K-1)%M)
+  --tasks LIST          submit only these shards (Slurm index list such as 2 or 0,3-5),
+                        e.g. again after a shard failed; the merge still takes all K parts
   --dry-run             print the two batch scripts and sbatch command lines, submit nothing
   -h, --help            this text
   --                    everything after it goes to sbatch
@@ -42,9 +44,14 @@ the first argument that is not an option and comes before any sbatch option.
 Output on stdout, one per line (for scripts): "array job ID", "merge job ID",
 "parts DIR", "output FILE". Paths are made absolute: they must be on a filesystem
 that the compute nodes share. The batch scripts are kept as F.parts/shard.sbatch and
-F.parts/merge.sbatch and can be resubmitted by hand, e.g. one failed shard:
-  sbatch --array=2 F.parts/shard.sbatch
-  sbatch F.parts/merge.sbatch
+F.parts/merge.sbatch (job name, logs and working folder are #SBATCH lines in them).
+
+A shard failed, timed out or was cancelled: the merge job is then cancelled by Slurm
+(afterok can no longer be met). Once the other shards have ended, run the same command
+again with --tasks I (or --tasks I,J-K): those shards continue their parts and a new
+merge job follows them. Note: "scontrol requeue" of a *failed* task does not help the
+merge: Slurm keeps the array's failure and cancels an afterok:ARRAY merge even when
+every task has since completed; submit a new array (--tasks) instead.
 
 Signals, requeue and resume: each shard execs kettle, so kettle itself is the batch
 shell: Slurm's SIGTERM at the time limit, on preemption or from
@@ -53,8 +60,9 @@ to its part and exits 130. Use --signal=B:TERM@SECONDS ("B:": a plain --signal o
 reaches job steps, and a shard has none besides the batch one). A shard whose part file
 already exists is run with --resume PART: kettle continues a partial part and, for a
 complete one, has nothing left to render (this script does not read EXR files; it
-leaves "is it complete?" to kettle). So --requeue, resubmitting shard.sbatch, or
-running this script again with the same arguments all continue where the parts stopped.
+leaves "is it complete?" to kettle). So --requeue (a preempted or requeued running
+shard resumes, and the first merge job still follows it), --tasks, or running this
+script again with the same arguments all continue where the parts stopped.
 F.parts/render.conf records N, K, the scene and the render flags; running again with
 other values and the same --out is refused (remove F.parts or pick another --out).
 
@@ -75,7 +83,7 @@ need_value() {  # OPTION REMAINING_ARGC
 
 is_uint() { [[ $1 =~ ^[0-9]+$ ]]; }
 
-scene= spp= shards= out= kettle=kettle render_args= max_running= dry_run=0
+scene='' spp='' shards='' out='' kettle=kettle render_args='' max_running='' tasks='' dry_run=0
 sbatch_opts=()
 while (($#)); do
     case $1 in
@@ -92,6 +100,8 @@ while (($#)); do
         --render-args=*) render_args=${1#*=}; shift ;;
         --max-running) need_value "$1" $#; max_running=$2; shift 2 ;;
         --max-running=*) max_running=${1#*=}; shift ;;
+        --tasks) need_value "$1" $#; tasks=$2; shift 2 ;;
+        --tasks=*) tasks=${1#*=}; shift ;;
         --dry-run) dry_run=1; shift ;;
         --) shift; sbatch_opts+=("$@"); break ;;
         -a|-a*|--array|--array=*|-d|-d*|--dependency|--dependency=*)
@@ -111,14 +121,26 @@ done
 [[ -n $spp ]] || die "--spp N is required"
 [[ -n $shards ]] || die "--shards K is required"
 [[ -n $out ]] || die "--out F.exr is required"
-is_uint "$spp" && ((10#$spp >= 1)) || die "--spp '$spp' is not an integer >= 1"
-is_uint "$shards" && ((10#$shards >= 1)) || die "--shards '$shards' is not an integer >= 1"
+positive() {  # NAME VALUE
+    if ! is_uint "$2" || ((${#2} > 12 || 10#$2 < 1)); then die "$1 '$2' is not an integer >= 1 (12 digits at most)"; fi
+}
+positive --spp "$spp"
+positive --shards "$shards"
 spp=$((10#$spp)) shards=$((10#$shards))
-((spp <= 1 << 40)) || die "--spp $spp is too large"
+((spp <= 1 << 31)) || die "--spp $spp is too large (at most 2^31)"
 ((shards <= spp)) || die "--shards $shards is more than --spp $spp: a shard would have no samples"
 if [[ -n $max_running ]]; then
-    is_uint "$max_running" && ((10#$max_running >= 1)) || die "--max-running '$max_running' is not an integer >= 1"
+    positive --max-running "$max_running"
     max_running=$((10#$max_running))
+fi
+if [[ -n $tasks ]]; then
+    [[ $tasks =~ ^[0-9]+(-[0-9]+)?(,[0-9]+(-[0-9]+)?)*$ ]] ||
+        die "--tasks '$tasks' is not a list of shard indices such as 2 or 0,3-5"
+    IFS=, read -r -a ranges <<< "$tasks"
+    for r in "${ranges[@]}"; do
+        lo=$((10#${r%-*})) hi=$((10#${r#*-}))
+        ((lo <= hi && hi < shards)) || die "--tasks: '$r' is not within the shards 0-$((shards - 1))"
+    done
 fi
 [[ -e $scene ]] || die "scene '$scene' does not exist"
 [[ -f $scene && -r $scene ]] || die "scene '$scene' is not a readable file"
@@ -229,7 +251,7 @@ echo \"kettle-merge: \${#files[@]} of \$shards parts on \$(uname -n) at \$(date 
 echo \"kettle-merge: wrote \$out at \$(date +%s.%N)\" >&2
 "
 
-array_spec=0-$last${max_running:+%$max_running}
+array_spec=${tasks:-0-$last}${max_running:+%$max_running}
 # The job name, log files, working folder (and the merge's --kill-on-invalid-dep) are
 # #SBATCH lines of the two scripts, so that a resubmission by hand keeps them.
 shard_cmd=("$sbatch" --parsable "${sbatch_opts[@]}" "--array=$array_spec" "$parts/shard.sbatch")
@@ -279,4 +301,4 @@ merge_id=$(job_id "$reply") || die "sbatch printed '$reply' for the merge job, n
 echo "merge job $merge_id"
 echo "parts $parts"
 echo "output $out"
-echo "$prog: $shards shards of samples [0, $spp) of $scene; logs in $parts/logs" >&2
+echo "$prog: shards ${tasks:-0-$last} of $shards, samples [0, $spp) of $scene; logs in $parts/logs" >&2
