@@ -75,20 +75,17 @@ target_link_libraries(kettle_core PUBLIC kettle_scene OpenCL::OpenCL
                       embree Threads::Threads)
 target_compile_options(kettle_core PRIVATE -Wall -Wextra)
 
-# The version partial films record and `kettle merge` compares (src/host/cli/version.h). Taken at
-# configure time: re-run cmake after committing for the new commit to show.
-set(KETTLE_VERSION ${PROJECT_VERSION})
-find_package(Git QUIET)
-if(GIT_FOUND AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
-  execute_process(COMMAND ${GIT_EXECUTABLE} -C ${PROJECT_SOURCE_DIR} describe --always --dirty --abbrev=12
-                  OUTPUT_VARIABLE KETTLE_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-  if(KETTLE_GIT_DESCRIBE)
-    set(KETTLE_VERSION "${PROJECT_VERSION}+g${KETTLE_GIT_DESCRIBE}")
-  endif()
-endif()
-configure_file(${PROJECT_SOURCE_DIR}/cmake/version.cpp.in ${PROJECT_BINARY_DIR}/generated/version.cpp @ONLY)
+# The version partial films record and `kettle merge` compares (src/host/cli/version.h), written
+# at every build (only rewritten when it changes), so a commit or an edit shows without re-running cmake.
+set(KETTLE_VERSION_CPP ${PROJECT_BINARY_DIR}/generated/version.cpp)
+add_custom_target(kettle_version
+  COMMAND ${CMAKE_COMMAND} -DVERSION=${PROJECT_VERSION} -DROOT=${PROJECT_SOURCE_DIR} -DOUT=${KETTLE_VERSION_CPP}
+          -P ${PROJECT_SOURCE_DIR}/cmake/write_version.cmake
+  BYPRODUCTS ${KETTLE_VERSION_CPP}
+  COMMENT "Version string")
 
-add_executable(kettle ${PROJECT_SOURCE_DIR}/src/host/cli/main.cpp ${PROJECT_BINARY_DIR}/generated/version.cpp)
+add_executable(kettle ${PROJECT_SOURCE_DIR}/src/host/cli/main.cpp ${KETTLE_VERSION_CPP})
+add_dependencies(kettle kettle_version)
 if(KETTLE_SANITIZE)
   target_sources(kettle PRIVATE ${PROJECT_SOURCE_DIR}/tests/sanitizers/sanitizer_defaults.cpp)
 endif()

@@ -74,6 +74,7 @@ TEST(FilmMerge, ShardsMergeToTheSingleRenderWithinTheRoundingBound) {
             worstM2 = std::max(worstM2, std::abs(m2m - m2s) / (2.0 * n * kappa * kU * m2s));
         }
     }
+    EXPECT_GT(wPixelsInexact, 0) << "the Gaussian filter's weights should make the weight sums round differently";
     EXPECT_LE(worstSum, 1.0) << "a sum outside (2n - 1) u of the single render's";
     EXPECT_LE(worstM2, 1.0) << "an M2 outside 2 n kappa u of the single render's";
     std::printf("worst sum difference %.3f of its bound, worst M2 difference %.3f of its bound; "
@@ -131,6 +132,28 @@ TEST(FilmMerge, ChanCombinationMatchesTwoPassDouble) {
         EXPECT_NEAR(f.accumSq[4 * p], m2, 1e-2 * m2) << "pixel " << p;
         EXPECT_NEAR(f.accum[4 * p], mean * x.size(), 1e-6 * mean * x.size());
     }
+}
+
+// The accumulation is in double: 4096 parts whose sums are 1 + k 2^-20 total exactly what double
+// gives, where a float accumulator would have dropped the low bits past 2^4.
+TEST(FilmMerge, ManyPartsAccumulateInDouble) {
+    FilmAccumulator acc(1, 1);
+    double exact = 0.0;
+    for (int k = 0; k < 4096; ++k) {
+        FilmState part;
+        part.width = part.height = 1;
+        const float s = 1.0f + std::ldexp(1.0f, -20) * (float)(k % 7);
+        part.accum = {s, s, s, 1.0f};
+        part.accumSq = {0.0f, 0.0f, 0.0f, 1.0f};
+        exact += s;
+        acc.add(part);
+    }
+    const FilmState f = acc.result();
+    EXPECT_EQ(f.accum[0], (float)exact);
+    float naive = 0.0f;
+    for (int k = 0; k < 4096; ++k) naive += 1.0f + std::ldexp(1.0f, -20) * (float)(k % 7);
+    EXPECT_NE(naive, (float)exact) << "the case would not tell float from double";
+    EXPECT_EQ(f.accumSq[3], 4096.0f);
 }
 
 // Partial films written to disk, for the refusal tests (no device needed).
@@ -219,6 +242,14 @@ TEST_F(FilmMergeFiles, MissingRangesAreNamedAndMergedOnlyWhenAllowed) {
     EXPECT_TRUE(contains(why, "missing samples [4, 8)") && contains(why, "missing samples [14, 16)")) << why;
     EXPECT_TRUE(contains(refusal({{c}, 0, false}), "missing samples [0, 8)"));  // a hole at the start
     EXPECT_TRUE(contains(refusal({{a, c}, 10, false}), "past the 10 samples expected"));
+
+    // A part stopped before the end of what it was asked for leaves that tail missing, --spp or not.
+    FilmState stopped = film(14, 3);
+    stopped.requestedEnd = 20;
+    const std::string s = write("s.exr", stopped);
+    why = refusal({{a, write("b.exr", film(4, 4)), c, d, s}, 0, false});
+    EXPECT_TRUE(contains(why, "missing samples [17, 20)") && contains(why, s + " holds samples [14, 17) of the [14, 20)"))
+        << why;
 
     MergedFilm m = mergeFilmParts({{d, a, c}, 16, true});
     ASSERT_EQ(m.missing.size(), 2u);

@@ -3,6 +3,7 @@
 #include "media/density_grid_file.h"
 
 #include <gtest/gtest.h>
+#include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 #include "image_files.h"
 
@@ -218,6 +219,30 @@ TEST(DensityGridFile, ErrorTruncatedFileNamesThePath) {
         fs::copy_file(whole, path, fs::copy_options::overwrite_existing);
         fs::resize_file(path, keep);
         EXPECT_TRUE(readFails(path, {"OpenVDB could not read it"})) << "cut at " << keep << " of " << size << " bytes";
+    }
+}
+
+// A file written as a stream (openvdb::io::Stream) has no grid index: it reads whole, and cut
+// short it is refused rather than read with its last values zeroed.
+TEST(DensityGridFile, StreamWrittenFileReadsWholeAndIsRefusedTruncated) {
+    fs::path dir = tempDir("stream");
+    openvdb::FloatGrid::Ptr g = floatGrid("density");
+    for (int i = 0; i < 64; ++i) g->getAccessor().setValue(openvdb::Coord(i, i, i), float(i));
+    const std::string path = (dir / "s.vdb").string();
+    {
+        std::ofstream out(path, std::ios::binary);
+        openvdb::io::Stream(out).write(openvdb::GridCPtrVec{g});
+    }
+    DensityGridData whole = readDensityGridFile(path, kBig);
+    double sum = 0.0;
+    for (float v : whole.density) sum += v;
+    EXPECT_EQ(sum, 63.0 * 64.0 / 2.0);
+    const auto size = fs::file_size(path);
+    for (uintmax_t cut : {size - 1, size - 29, size / 2}) {
+        const std::string cutPath = (dir / "cut.vdb").string();
+        fs::copy_file(path, cutPath, fs::copy_options::overwrite_existing);
+        fs::resize_file(cutPath, cut);
+        EXPECT_TRUE(readFails(cutPath, {"OpenVDB could not read it"})) << "cut at " << cut << " of " << size;
     }
 }
 

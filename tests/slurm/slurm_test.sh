@@ -5,8 +5,9 @@
 #
 # Starts munged, slurmctld and slurmd (Debian 12: slurm-wlm 22.05 and munge 0.5.15) as root
 # with everything (key, sockets, state, spool, logs, pid files) in one temp folder and
-# their own ports, runs scripts/slurm/render-array.sh against them and stops every daemon
-# by its pid on exit. See tests/slurm/README.md for what it checks and what it needs.
+# their own ports (scripts/slurm/local-cluster.sh start), runs scripts/slurm/render-array.sh
+# against them and stops every daemon by its pid on exit (local-cluster.sh stop).
+# See tests/slurm/README.md for what it checks and what it needs.
 #
 # Exit 0: passed. 77: skipped (no Slurm/munge installed, or not root), unless
 # KETTLE_REQUIRE_SLURM=1, which makes that a failure (exit 1). 1: failed; the temp
@@ -42,19 +43,18 @@ skip() {
     exit 77
 }
 
-missing=()
-for c in munged mungekey munge unmunge slurmctld slurmd sbatch squeue scontrol scancel sinfo; do
-    command -v "$c" > /dev/null 2>&1 || missing+=("$c")
-done
-((${#missing[@]} == 0)) ||
-    skip "not installed: ${missing[*]} (Debian: apt-get install -y slurm-wlm munge)"
-(($(id -u) == 0)) || skip "needs root: slurmd runs each job as its submitter, and munged/slurmd here run as root"
+local_cluster=$(realpath -m -- "$2")/scripts/slurm/local-cluster.sh
+[[ -x $local_cluster ]] || fail "$local_cluster is missing or not executable"
+why=$("$local_cluster" check 2>&1) || skip "$why"
 
 [[ -f $1 && -x $1 ]] || fail "kettle binary '$1' is not an executable file"
 kettle=$(realpath -- "$1")
 repo=$(realpath -- "$2")
 render_array=$repo/scripts/slurm/render-array.sh
-[[ -x $render_array ]] || fail "$render_array is missing or not executable"
+job_times=$repo/scripts/slurm/job-times.sh
+for f in "$render_array" "$job_times"; do
+    [[ -x $f ]] || fail "$f is missing or not executable"
+done
 scene=$(realpath -s -- "${KETTLE_SLURM_SCENE:-$repo/tests/oclgrind/tiny.pbrt}")
 [[ -f $scene ]] || fail "scene $scene not found"
 timeout=${KETTLE_SLURM_TIMEOUT:-180}
@@ -74,94 +74,26 @@ secs() {  # MS -> "S.mmm"
 mtime_ms() { epoch_ms "$(stat -c %.9Y -- "$1")"; }
 
 tmp=$(mktemp -d "${KETTLE_SLURM_TMP:-/tmp}/kslurm.XXXXXX")
-chmod 755 "$tmp"  # munged: "Socket is inaccessible: execute permissions for all required" in 0700
-mkdir -p "$tmp"/{munge,state,spool,log}
-sock=$tmp/munge/munge.socket
-((${#sock} < 100)) || fail "socket path $sock is too long for a unix socket: set KETTLE_SLURM_TMP to a shorter folder"
-export SLURM_CONF=$tmp/slurm.conf
-
-munged_pid='' ctld_pid='' slurmd_pid=''
-
-stop_pid() {  # NAME PID: TERM, up to 10 s, then KILL
-    local name=$1 pid=$2 i
-    [[ -n $pid ]] && kill -0 "$pid" 2> /dev/null || return 0
-    kill -TERM "$pid" 2> /dev/null || true
-    for ((i = 0; i < 100; i++)); do
-        kill -0 "$pid" 2> /dev/null || break
-        sleep 0.1
-    done
-    if kill -0 "$pid" 2> /dev/null; then
-        say "$name (pid $pid) ignored SIGTERM for 10 s: SIGKILL"
-        kill -KILL "$pid" 2> /dev/null || true
-    fi
-    wait "$pid" 2> /dev/null || true
-}
+cluster_started=0
 
 print_logs() {
     local f
-    for f in "$tmp"/log/*.log "$tmp"/log/*.out "$tmp"/munge/munged.log "$tmp"/s*/*.parts/logs/*.log; do
+    "$local_cluster" logs "$tmp"
+    for f in "$tmp"/s*/*.parts/logs/*.log; do
         [[ -s $f ]] || continue
         echo "----- tail of $f"
         tail -n 30 -- "$f"
     done
 }
 
-# slurmstepd processes that are alive (not zombies), from /proc: those not there at the start
-# are this test's (a machine that runs this test runs no other Slurm).
-live_stepds() {
-    local d comm stat
-    for d in /proc/[0-9]*; do
-        read -r comm < "$d/comm" 2> /dev/null || continue
-        [[ $comm == slurmstepd ]] || continue
-        read -r stat < "$d/stat" 2> /dev/null || continue
-        stat=${stat##*) }
-        [[ ${stat%% *} == Z ]] || echo "${d#/proc/}"
-    done
-}
-stepds_at_start=" $(live_stepds | tr '\n' ' ') "
-new_stepds() {
-    local p
-    for p in $(live_stepds); do
-        [[ $stepds_at_start == *" $p "* ]] || echo "$p"
-    done
-}
-# Each running slurmstepd (one per job) has a socket NODE_JOB.STEP in the spool folder.
-stepds_gone() {
-    local f
-    for f in "$tmp"/spool/*; do
-        [[ -S $f ]] && return 1
-    done
-    return 0
-}
-
 cleanup() {
     local rc=$?
     set +e
     trap - EXIT INT TERM
-    local i
-    if [[ -n $ctld_pid ]] && kill -0 "$ctld_pid" 2> /dev/null; then
-        # slurmstepd and the jobs outlive slurmd: cancel them first, while slurmd runs.
-        scancel --quiet --user=root 2> /dev/null
-        for ((i = 0; i < 100; i++)); do
-            [[ -z $(squeue -h -o %i 2> /dev/null) ]] && break
-            sleep 0.1
-        done
+    # cancels the remaining jobs while slurmd still runs, then stops the daemons by their pids
+    if ((cluster_started)) && ! "$local_cluster" stop "$tmp"; then
+        ((rc != 0)) || rc=1
     fi
-    # and let their slurmstepds finish (they linger a moment after a job has ended)
-    for ((i = 0; i < 150; i++)); do
-        stepds_gone && break
-        sleep 0.1
-    done
-    stepds_gone || say "WARNING: slurmstepd sockets left in $tmp/spool: a job step is still running"
-    stop_pid slurmd "$slurmd_pid"
-    stop_pid slurmctld "$ctld_pid"
-    stop_pid munged "$munged_pid"
-    # A slurmstepd lives on briefly after its socket is gone.
-    for ((i = 0; i < 50; i++)); do
-        [[ -z $(new_stepds) ]] && break
-        sleep 0.1
-    done
-    [[ -z $(new_stepds) ]] || say "WARNING: slurmstepd still running after the daemons stopped: pids $(new_stepds | tr '\n' ' ')"
     if ((rc != 0)); then
         print_logs
         say "exit $rc; kept $tmp for debugging"
@@ -185,108 +117,14 @@ wait_until() {  # SECONDS WHAT COMMAND...: poll every 0.1 s
     fail "timed out after ${limit} s waiting for $what"
 }
 
-port_free() { ! (exec 3<> "/dev/tcp/127.0.0.1/$1") 2> /dev/null; }
-pick_ports() {  # two free consecutive ports in 20000-59999
-    local i p
-    for ((i = 0; i < 50; i++)); do
-        p=$((20000 + (RANDOM * 32768 + RANDOM) % 40000))
-        if port_free "$p" && port_free $((p + 1)); then
-            echo "$p"
-            return 0
-        fi
-    done
-    fail "no two free ports found"
-}
-
 # ---------------------------------------------------------------- daemons
 t_start=$(now_ms)
 say "temp folder $tmp"
-say "munge: key and munged"
-mungekey -c -k "$tmp/munge/munge.key" > /dev/null 2>&1 ||
-    { dd if=/dev/urandom of="$tmp/munge/munge.key" bs=1024 count=1 status=none && chmod 400 "$tmp/munge/munge.key"; }
-start_munged() {  # [--force]
-    munged -F "$@" --key-file="$tmp/munge/munge.key" --socket="$sock" --pid-file="$tmp/munge/munged.pid" \
-        --log-file="$tmp/munge/munged.log" --seed-file="$tmp/munge/munged.seed" \
-        < /dev/null >> "$tmp/log/munged.out" 2>&1 &
-    munged_pid=$!
-}
-munge_works() { munge -n -S "$sock" 2> /dev/null | unmunge -S "$sock" > /dev/null 2>&1; }
-munge_up() {
-    local i
-    for ((i = 0; i < 50; i++)); do
-        munge_works && return 0
-        kill -0 "$munged_pid" 2> /dev/null || return 1
-        sleep 0.1
-    done
-    return 1
-}
-start_munged
-if ! munge_up; then
-    say "munged did not start (log below); trying again with --force"
-    cat "$tmp/log/munged.out" "$tmp/munge/munged.log" 2> /dev/null || true
-    stop_pid munged "$munged_pid"
-    start_munged --force
-    munge_up || fail "munged did not start, even with --force"
-fi
-
-node=$(hostname -s 2> /dev/null || uname -n)
-node=${node%%.*}
-port=$(pick_ports)
-cpus=$(nproc)
-cred_expire=5
-cat > "$SLURM_CONF" << EOF
-# Generated by tests/slurm/slurm_test.sh: one node, everything in $tmp.
-ClusterName=kettletest
-SlurmctldHost=$node(127.0.0.1)
-SlurmctldPort=$port
-SlurmdPort=$((port + 1))
-SlurmUser=root
-SlurmdUser=root
-AuthType=auth/munge
-CredType=cred/munge
-# cred_expire (default 120 s) is also how long a requeued job waits before it may start again.
-AuthInfo=socket=$sock,cred_expire=$cred_expire
-StateSaveLocation=$tmp/state
-SlurmdSpoolDir=$tmp/spool
-SlurmctldPidFile=$tmp/slurmctld.pid
-SlurmdPidFile=$tmp/slurmd.pid
-SlurmctldLogFile=$tmp/log/slurmctld.log
-SlurmdLogFile=$tmp/log/slurmd.log
-SlurmctldDebug=info
-SlurmdDebug=info
-MailProg=/bin/true
-ProctrackType=proctrack/linuxproc
-TaskPlugin=task/none
-MpiDefault=none
-SwitchType=switch/none
-JobAcctGatherType=jobacct_gather/none
-AccountingStorageType=accounting_storage/none
-JobCompType=jobcomp/none
-SchedulerType=sched/backfill
-SchedulerParameters=sched_interval=1,bf_interval=1,sched_min_interval=100000
-SelectType=select/cons_tres
-SelectTypeParameters=CR_CPU
-ReturnToService=2
-KillWait=5
-# Ended jobs stay visible to scontrol/squeue for 10 minutes (there is no slurmdbd/sacct).
-MinJobAge=600
-InactiveLimit=0
-NodeName=$node NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=500 State=UNKNOWN
-PartitionName=test Nodes=$node Default=YES MaxTime=30 State=UP
-EOF
-
-say "slurmctld and slurmd (node $node, $cpus CPUs, ports $port-$((port + 1)))"
-slurmctld -D -c -f "$SLURM_CONF" < /dev/null > "$tmp/log/slurmctld.out" 2>&1 &
-ctld_pid=$!
-ctld_up() { kill -0 "$ctld_pid" 2> /dev/null || fail "slurmctld exited"; scontrol ping 2> /dev/null | grep -q 'is UP'; }
-wait_until 30 "slurmctld to answer" ctld_up
-slurmd -D -N "$node" -f "$SLURM_CONF" < /dev/null > "$tmp/log/slurmd.out" 2>&1 &
-slurmd_pid=$!
-node_idle() {
-    kill -0 "$slurmd_pid" 2> /dev/null || fail "slurmd exited"
-    [[ $(sinfo -h -N -n "$node" -o %T 2> /dev/null) == idle ]]
-}
-wait_until 60 "node $node to be idle" node_idle
+cluster_started=1
+conf=$("$local_cluster" start "$tmp") || fail "scripts/slurm/local-cluster.sh start $tmp failed"
+eval "$conf"
+[[ ${SLURM_CONF:-} == "$tmp/slurm.conf" ]] || fail "local-cluster.sh start printed '$conf', not export SLURM_CONF=$tmp/slurm.conf"
+cpus=$(sinfo -h -o %c)
 t_up=$(now_ms)
 say "cluster up in $(secs $((t_up - t_start))) s: $(sinfo -h -o '%P %a %D %T %N')"
 
@@ -325,22 +163,26 @@ shard_range() {  # N K I -> "B E"
     echo "$(($3 * $1 / $2)) $((($3 + 1) * $1 / $2))"
 }
 # Scheduling overheads from the shards' and the merge's own log lines (ns clocks) and
-# the part files' times: submit -> first shard starts, last part written -> merge starts,
-# merge start -> merged file written; and Slurm's own StartTime/EndTime (whole seconds).
+# the part files' times (scripts/slurm/job-times.sh): submit -> first shard starts, last
+# part written -> merge starts, merge start -> merged file written; and Slurm's own
+# StartTime/EndTime (whole seconds).
 report_overheads() {  # SUBMIT_MS ARRAY_JOB MERGE_JOB PARTS OUT
-    local submit=$1 aj=$2 mj=$3 parts=$4 out=$5 first='' last=0 t f mstart=0 l
-    for f in "$parts"/logs/"${aj}"_*.log; do
-        while read -r t; do
-            t=$(epoch_ms "$t")
-            if [[ -z $first ]] || ((t < first)); then first=$t; fi
-        done < <(sed -n 's/^kettle-shard: .* at \([0-9.]*\)$/\1/p' "$f")
-    done
-    for f in "$parts"/part-*.exr; do
-        t=$(mtime_ms "$f")
-        if ((t > last)); then last=$t; fi
-    done
-    t=$(sed -n 's/^kettle-merge: .* parts on .* at \([0-9.]*\)$/\1/p' "$parts/logs/merge-$mj.log" | tail -n 1)
-    [[ -z $t ]] || mstart=$(epoch_ms "$t")
+    local submit=$1 aj=$2 mj=$3 parts=$4 out=$5 first='' last=0 t mstart=0 l kind id start end rest
+    while read -r kind id start end rest; do
+        if [[ $kind == shard ]]; then
+            if [[ $start != - ]]; then
+                t=$(epoch_ms "$start")
+                if [[ -z $first ]] || ((t < first)); then first=$t; fi
+            fi
+            if [[ $end != - ]]; then
+                t=$(epoch_ms "$end")
+                if ((t > last)); then last=$t; fi
+            fi
+        elif [[ $start != - ]]; then
+            mstart=$(epoch_ms "$start")
+        fi
+    done < <("$job_times" "$parts" "$aj" "$mj")
+    first=${first:-$submit}
     say "  Slurm overhead: submit -> first shard running $(secs $((first - submit))) s;" \
         "last part written -> merge running $(secs $((mstart - last))) s;" \
         "merge running -> merged image $(secs $(($(mtime_ms "$out") - mstart))) s"

@@ -3,6 +3,7 @@
 #include "bench/bench_bvh.h"
 #include "bench/bench_glints.h"
 #include "cl/runtime.h"
+#include "cl/source_assembler.h"
 #include "cli/version.h"
 #include "glints/glint_ndf_command.h"
 #include "glints/normalmap_generator.h"
@@ -93,12 +94,24 @@ SampleShard parseSampleShard(const std::string& text) {
     return {(int)begin, (int)count};
 }
 
-// The options that change what a sample estimates: parts and checkpoints must agree on them.
-std::string estimatorOptions(const RenderArgs& a) {
-    char step[32];
-    std::snprintf(step, sizeof step, "%g", a.marchStep);
-    return "light-sampling=" + a.misMode + " media-sampling=" + a.mediaSampling + " march-step=" + step +
-           " glint-footprint=" + a.glintFootprint + " glint-footprint-spp=" + std::to_string(a.glintFootprintSpp);
+// The options that change what a sample estimates, as they take effect: parts and checkpoints
+// must agree on them.
+std::string estimatorOptions(const RenderArgs& a, const kettle::Scene& scene) {
+    std::string s = "light-sampling=" + a.misMode + " media-sampling=" + a.mediaSampling;
+    if (a.mediaSampling == "march") {
+        char step[32];
+        std::snprintf(step, sizeof step, "%.9g", a.marchStep);
+        s += std::string(" march-step=") + step;
+    }
+    const int footprintSpp = a.glintFootprintSpp > 0 ? a.glintFootprintSpp : scene.sampler.pixelSamples;
+    return s + " glint-footprint=" + a.glintFootprint + " glint-footprint-spp=" + std::to_string(footprintSpp);
+}
+
+// The build and the kernel source it compiles (embedded, or KETTLE_CL_DIR's in developer mode).
+std::string buildVersion() {
+    const char* devDir = std::getenv("KETTLE_CL_DIR");
+    return std::string(kettleVersion()) + ", kernels " +
+           kettle::fingerprintText(kettle::ocl::assembleSource("kernels/render.cl", devDir ? devDir : ""));
 }
 
 int runRender(const RenderArgs& args) {
@@ -114,8 +127,10 @@ int runRender(const RenderArgs& args) {
         std::filesystem::path f = scene.film.filename;
         out = f.is_absolute() ? f.string() : (std::filesystem::path(scene.directory) / f).string();
     }
+    if (shard && args.outfile.empty())
+        throw std::runtime_error("--samples needs --outfile PART.exr: shards of one render must not share the Film's file name");
     kettle::checkOutputPath(out);
-    if (shard && std::filesystem::path(out).extension() != ".exr")
+    if (shard && kettle::extensionOf(out) != "exr")
         throw std::runtime_error(out + ": --samples writes a partial film (the sums `kettle merge` combines), which is "
                                        "an .exr; name the output *.exr");
     kettle::ocl::DeviceInfo dev = kettle::ocl::selectDevice(args.device);
@@ -133,20 +148,30 @@ int runRender(const RenderArgs& args) {
 
     kettle::FilmProvenance provenance;
     provenance.sceneFingerprint = kettle::fingerprintFiles(scene.inputFiles);
-    provenance.kettleVersion = kettleVersion();
-    provenance.estimator = estimatorOptions(args);
+    provenance.kettleVersion = buildVersion();
+    provenance.estimator = estimatorOptions(args, scene);
     provenance.device = dev.platformName + " / " + dev.deviceName;
 
     kettle::FilmState resumed;
     if (!args.resume.empty()) {
         resumed = kettle::readCheckpoint(args.resume);
-        if (shard && resumed.sampleBegin != range.begin)
-            throw std::runtime_error(args.resume + ": holds samples from " + std::to_string(resumed.sampleBegin) +
-                                     ", not from " + std::to_string(range.begin) + " as --samples " + args.samples + " asks");
-        if (shard && resumed.spp >= spp) {
-            // A requeued shard whose part is complete: nothing to do, and nothing to overwrite.
+        kettle::RenderOptions asked;
+        asked.spp = spp;
+        asked.sampleBegin = range.begin;
+        asked.seed = args.seedGiven ? args.seed : resumed.seed;
+        asked.provenance = provenance;
+        // Before any device work: a checkpoint of another scene, build, seed or range is refused here.
+        kettle::checkCanResume(resumed, asked, scene.film.xResolution, scene.film.yResolution, args.resume);
+        if (resumed.provenance.device != provenance.device)
+            provenance.device = resumed.provenance.device + "; " + provenance.device;
+        if (shard && resumed.spp == spp) {
+            // A requeued shard whose part is complete: nothing to render.
             std::fprintf(stderr, "kettle: %s already holds samples [%d, %d): nothing to render\n", args.resume.c_str(),
                          resumed.sampleBegin, resumed.sampleBegin + resumed.spp);
+            if (!std::filesystem::exists(out) || !std::filesystem::equivalent(out, args.resume)) {
+                kettle::writeCheckpoint(out, resumed);
+                std::fprintf(stderr, "kettle: wrote %s\n", out.c_str());
+            }
             return 0;
         }
         if (resumed.spp >= spp)
@@ -239,6 +264,9 @@ struct MergeArgs {
 
 int runMerge(const MergeArgs& a) {
     kettle::checkOutputPath(a.outfile);
+    for (const std::string& part : a.parts)
+        if (std::filesystem::exists(a.outfile) && std::filesystem::equivalent(a.outfile, part))
+            throw std::runtime_error(a.outfile + " is one of the parts: the merged image would overwrite it");
     kettle::MergeRequest req;
     req.parts = a.parts;
     req.expectedSpp = a.spp;

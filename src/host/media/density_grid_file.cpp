@@ -2,6 +2,7 @@
 
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/GridDescriptor.h>
+#include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
 #include <algorithm>
@@ -78,6 +79,17 @@ void checkNotTruncated(const std::string& path) {
     const int64_t end = VdbGridIndex().gridsEnd(in);
     if (!in) fail(path, "OpenVDB could not read it: the file is truncated (it ends inside its header or grid index)");
     const auto size = int64_t(std::filesystem::file_size(path));
+    if (end < 0) {
+        // Written as a stream (openvdb::io::Stream): no index to check against, so read every
+        // grid in sequence and see that the reading ends where the file does.
+        std::ifstream s(path, std::ios::binary);
+        openvdb::io::Stream stream(s, /*delayLoad=*/false);
+        stream.getGrids();
+        if (!s || int64_t(s.tellg()) != size)
+            fail(path, "OpenVDB could not read it: the file is truncated or has trailing bytes (its grids end "
+                       "before its " + std::to_string(size) + " bytes do)");
+        return;
+    }
     if (end > size)
         fail(path, "OpenVDB could not read it: the file is truncated (its grid index says the grids end at byte " +
                        std::to_string(end) + ", but it holds " + std::to_string(size) + " bytes)");

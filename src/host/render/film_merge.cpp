@@ -114,12 +114,19 @@ MergedFilm mergeFilmParts(const MergeRequest& request) {
         lastHolder = &p;
     }
     if (!lastHolder) throw std::runtime_error("the parts hold no samples (" + parts.front().path + ", ...)");
-    if (request.expectedSpp > 0) {
-        if (covered > request.expectedSpp)
-            throw std::runtime_error(lastHolder->path + " holds samples " + describe(lastHolder->range()) +
-                                     ", past the " + std::to_string(request.expectedSpp) + " samples expected (--spp)");
-        if (covered < request.expectedSpp) out.missing.push_back({covered, request.expectedSpp});
+    // A part that stopped early (SIGTERM, a time limit) records the range it was asked for: its
+    // unrendered tail is missing even without --spp.
+    int64_t wanted = request.expectedSpp;
+    for (const PartHeader& p : parts) {
+        if (p.film.requestedEnd > p.range().end)
+            out.incomplete.push_back(p.path + " holds samples " + describe(p.range()) + " of the " +
+                                     describe({p.film.sampleBegin, p.film.requestedEnd}) + " it was asked for");
+        if (request.expectedSpp <= 0) wanted = std::max<int64_t>(wanted, p.film.requestedEnd);
     }
+    if (request.expectedSpp > 0 && covered > request.expectedSpp)
+        throw std::runtime_error(lastHolder->path + " holds samples " + describe(lastHolder->range()) + ", past the " +
+                                 std::to_string(request.expectedSpp) + " samples expected (--spp)");
+    if (covered < wanted) out.missing.push_back({covered, wanted});
     int64_t held = 0;
     for (const SampleRange& r : out.held) held += r.end - r.begin;
     if (held > kMaxSamplesPerPixel)
@@ -128,6 +135,7 @@ MergedFilm mergeFilmParts(const MergeRequest& request) {
     if (!out.missing.empty() && !request.allowGaps) {
         std::string msg;
         for (const SampleRange& m : out.missing) msg += (msg.empty() ? "" : "; ") + std::string("missing samples ") + describe(m);
+        for (const std::string& why : out.incomplete) msg += "; " + why;
         throw std::runtime_error(msg + " (no part holds them; --allow-gaps merges what there is)");
     }
 
@@ -137,6 +145,12 @@ MergedFilm mergeFilmParts(const MergeRequest& request) {
         FilmState f = readCheckpoint(p.path);
         if (f.sampleBegin != p.film.sampleBegin || f.spp != p.film.spp)
             throw std::runtime_error(p.path + " changed while being merged (is its shard still running?)");
+        checkSameRender(parts.front(), {p.path, f});
+        for (size_t i = 0; i < f.accumSq.size() / 4; ++i)
+            if (f.accumSq[4 * i + 3] != (float)f.spp)
+                throw std::runtime_error(p.path + ": pixel " + std::to_string(i) + " counts " +
+                                         std::to_string(f.accumSq[4 * i + 3]) + " samples, the part " +
+                                         std::to_string(f.spp) + ": the file is corrupt");
         acc.add(f);
         if (std::find(out.devices.begin(), out.devices.end(), f.provenance.device) == out.devices.end())
             out.devices.push_back(f.provenance.device);

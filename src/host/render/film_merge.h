@@ -47,14 +47,16 @@ struct MergeRequest {
 struct MergedFilm {
     FilmState film;                      // spp = samples held, sampleBegin = the first part's
     std::vector<SampleRange> held;       // the ranges merged, sorted, adjacent ones joined
-    std::vector<SampleRange> missing;    // holes (and the tail up to expectedSpp)
+    std::vector<SampleRange> missing;    // holes, and the tail up to expectedSpp or what the parts were asked for
+    std::vector<std::string> incomplete; // "P holds samples [a, b) of the [a, c) it was asked for"
     std::vector<std::string> devices;    // the distinct devices the parts ran on
 };
 
 // Reads the parts one at a time (memory: one part plus the double sums). Throws
 // std::runtime_error, naming the files, on parts of different scenes, seeds, kettle versions,
-// estimator options or resolutions, on overlapping sample ranges, on ranges past expectedSpp, and
-// (unless allowGaps) on missing ranges, each named "missing samples [B, E)".
+// estimator options or resolutions, on overlapping sample ranges, on ranges past expectedSpp, on
+// corrupt parts, and (unless allowGaps) on missing ranges, each named "missing samples [B, E)"; a
+// part that stopped before the end of the range it was asked for leaves that tail missing.
 MergedFilm mergeFilmParts(const MergeRequest& request);
 
 }  // namespace kettle

@@ -11,14 +11,6 @@
 namespace kettle {
 namespace {
 
-std::string extensionOf(const std::string& path) {
-    size_t dot = path.find_last_of('.');
-    if (dot == std::string::npos) return "";
-    std::string e = path.substr(dot + 1);
-    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return (char)std::tolower(c); });
-    return e;
-}
-
 float srgbEncode(float linear) {
     float x = std::clamp(std::isfinite(linear) ? linear : 0.0f, 0.0f, 1.0f);
     return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
@@ -41,6 +33,14 @@ float toneMapped(const ToneMap& tone, float x, float luminance) {
 
 }  // namespace
 
+std::string extensionOf(const std::string& path) {
+    size_t dot = path.find_last_of('.');
+    if (dot == std::string::npos) return "";
+    std::string e = path.substr(dot + 1);
+    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return (char)std::tolower(c); });
+    return e;
+}
+
 ToneMap::Curve parseToneCurve(const std::string& name) {
     if (name == "clamp") return ToneMap::Curve::Clamp;
     if (name == "reinhard") return ToneMap::Curve::Reinhard;
@@ -57,9 +57,11 @@ void checkOutputPath(const std::string& path) {
         throw std::runtime_error(path + ": output directory " + dir.string() + " does not exist");
 }
 
-void writeImage(const std::string& path, const Image& img, bool withVariance, const ToneMap& tone) {
-    checkOutputPath(path);
-    std::string ext = extensionOf(path);
+void writeImage(const std::string& finalPath, const Image& img, bool withVariance, const ToneMap& tone) {
+    checkOutputPath(finalPath);
+    std::string ext = extensionOf(finalPath);
+    // Written beside and renamed into place, so a kill mid-write never leaves half an image.
+    const std::string path = finalPath + ".tmp." + ext;
     auto out = OIIO::ImageOutput::create(path);
     if (!out) throw std::runtime_error(path + ": cannot create image writer: " + OIIO::geterror());
     bool exr = ext == "exr";
@@ -95,6 +97,9 @@ void writeImage(const std::string& path, const Image& img, bool withVariance, co
     }
     if (!ok) throw std::runtime_error(path + ": writing failed: " + out->geterror());
     if (!out->close()) throw std::runtime_error(path + ": closing failed: " + out->geterror());
+    std::error_code ec;
+    std::filesystem::rename(path, finalPath, ec);
+    if (ec) throw std::runtime_error(finalPath + ": cannot move the image into place: " + ec.message());
 }
 
 Image readImageRgb(const std::string& path) {
@@ -139,6 +144,7 @@ void writeCheckpoint(const std::string& path, const FilmState& film) {
     spec.attribute("kettle:spp", film.spp);
     spec.attribute("kettle:seed", (int)film.seed);
     spec.attribute("kettle:sample_begin", film.sampleBegin);
+    spec.attribute("kettle:sample_end_requested", film.requestedEnd);
     const FilmProvenance& from = film.provenance;
     spec.attribute("kettle:scene_fingerprint", from.sceneFingerprint);
     spec.attribute("kettle:version", from.kettleVersion);
@@ -163,13 +169,15 @@ FilmState readCheckpoint(const std::string& path, bool withSums) {
     if (!in) throw std::runtime_error(path + ": cannot read checkpoint: " + OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.get_int_attribute("kettle:checkpoint", 0) != 1 || spec.nchannels != 8)
-        throw std::runtime_error(path + ": not a kettle checkpoint (written by `kettle render --checkpoint`)");
+        throw std::runtime_error(path + ": not a kettle partial film or checkpoint (written by `kettle render "
+                                        "--samples` or `--checkpoint`)");
     FilmState film;
     film.width = spec.width;
     film.height = spec.height;
     film.spp = spec.get_int_attribute("kettle:spp", 0);
     film.seed = (uint32_t)spec.get_int_attribute("kettle:seed", 0);
     film.sampleBegin = spec.get_int_attribute("kettle:sample_begin", 0);
+    film.requestedEnd = spec.get_int_attribute("kettle:sample_end_requested", 0);
     FilmProvenance& from = film.provenance;
     from.sceneFingerprint = spec.get_string_attribute("kettle:scene_fingerprint");
     from.kettleVersion = spec.get_string_attribute("kettle:version");

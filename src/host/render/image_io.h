@@ -9,6 +9,9 @@
 
 namespace kettle {
 
+// The file name's extension after the last dot, lower case ("exr", "png"), or "".
+std::string extensionOf(const std::string& path);
+
 // Throws std::runtime_error naming the file if it cannot be written as an image: an extension
 // other than .exr/.png, or a directory that does not exist. Call before rendering.
 void checkOutputPath(const std::string& path);
@@ -26,7 +29,7 @@ struct ToneMap {
 ToneMap::Curve parseToneCurve(const std::string& name);
 
 // Throws std::runtime_error naming the file on failure or an unknown extension. EXR ignores the
-// tone map (it stays linear).
+// tone map (it stays linear). Written to PATH.tmp.EXT and renamed into place.
 void writeImage(const std::string& path, const Image& img, bool withVariance = false, const ToneMap& tone = {});
 Image readImageRgb(const std::string& path);
 

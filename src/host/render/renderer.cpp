@@ -208,6 +208,35 @@ Image FilmState::toImage() const {
     return img;
 }
 
+void checkCanResume(const FilmState& film, const RenderOptions& options, int width, int height, const std::string& what) {
+    const FilmProvenance &was = film.provenance, &now = options.provenance;
+    if (was.kettleVersion.empty() && !now.kettleVersion.empty())
+        throw std::runtime_error(what + ": the checkpoint was written by a kettle before 0.6.0 and records no "
+                                        "provenance (scene fingerprint, version, options); render it again");
+    if (film.width != width || film.height != height)
+        throw std::runtime_error(what + ": the checkpoint is " + std::to_string(film.width) + "x" +
+                                 std::to_string(film.height) + ", the scene renders " + std::to_string(width) + "x" +
+                                 std::to_string(height));
+    if (was.sceneFingerprint != now.sceneFingerprint)
+        throw std::runtime_error(what + ": the checkpoint was rendered from other scene files (fingerprint " +
+                                 was.sceneFingerprint + ", now " + now.sceneFingerprint + ")");
+    if (was.kettleVersion != now.kettleVersion)
+        throw std::runtime_error(what + ": the checkpoint was rendered by kettle " + was.kettleVersion + ", this is " +
+                                 now.kettleVersion);
+    if (was.estimator != now.estimator)
+        throw std::runtime_error(what + ": the checkpoint was rendered with options \"" + was.estimator + "\", not \"" +
+                                 now.estimator + "\"");
+    if (film.seed != options.seed)
+        throw std::runtime_error(what + ": the checkpoint was rendered with seed " + std::to_string(film.seed) +
+                                 ", not " + std::to_string(options.seed));
+    if (film.sampleBegin != options.sampleBegin)
+        throw std::runtime_error(what + ": the checkpoint holds samples from " + std::to_string(film.sampleBegin) +
+                                 ", this render starts at " + std::to_string(options.sampleBegin));
+    if (film.spp > options.spp)
+        throw std::runtime_error(what + ": the checkpoint holds " + std::to_string(film.spp) +
+                                 " samples per pixel, more than the " + std::to_string(options.spp) + " asked for");
+}
+
 Image Renderer::render(const RenderOptions& options, RenderStats& stats, const FilmState* resume, FilmState* final) {
     dev::RenderParams params = makeRenderParams(scene_, arrays_);
     params.seed = options.seed;
@@ -225,29 +254,10 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
     film.height = (int)params.height;
     film.seed = options.seed;
     film.sampleBegin = options.sampleBegin;
+    film.requestedEnd = options.sampleBegin + options.spp;
     film.provenance = options.provenance;
     if (resume) {
-        if (resume->width != film.width || resume->height != film.height)
-            throw std::runtime_error("cannot resume: the checkpoint is " + std::to_string(resume->width) + "x" +
-                                     std::to_string(resume->height) + ", the scene renders " +
-                                     std::to_string(film.width) + "x" + std::to_string(film.height));
-        if (resume->seed != options.seed)
-            throw std::runtime_error("cannot resume: the checkpoint was rendered with seed " +
-                                     std::to_string(resume->seed) + ", not " + std::to_string(options.seed));
-        const FilmProvenance &was = resume->provenance, &now = options.provenance;
-        if (was.sceneFingerprint != now.sceneFingerprint)
-            throw std::runtime_error("cannot resume: the checkpoint was rendered from other scene files (fingerprint " +
-                                     was.sceneFingerprint + ", now " + now.sceneFingerprint + ")");
-        if (was.kettleVersion != now.kettleVersion)
-            throw std::runtime_error("cannot resume: the checkpoint was rendered by kettle " + was.kettleVersion +
-                                     ", this is " + now.kettleVersion);
-        if (was.estimator != now.estimator)
-            throw std::runtime_error("cannot resume: the checkpoint was rendered with options \"" + was.estimator +
-                                     "\", not \"" + now.estimator + "\"");
-        if (resume->sampleBegin != options.sampleBegin)
-            throw std::runtime_error("cannot resume: the checkpoint holds samples from " +
-                                     std::to_string(resume->sampleBegin) + ", this render starts at " +
-                                     std::to_string(options.sampleBegin));
+        checkCanResume(*resume, options, film.width, film.height, "cannot resume");
         if (resume->accum.size() != pixels * 4 || resume->accumSq.size() != pixels * 4)
             throw std::runtime_error("cannot resume: the checkpoint's film data has the wrong size");
         accum.write(resume->accum.data(), pixels * 16);

@@ -50,6 +50,7 @@ struct FilmState {
     int width = 0, height = 0;
     int sampleBegin = 0;    // the sums hold samples [sampleBegin, sampleBegin + spp) of every pixel
     int spp = 0;            // samples per pixel accumulated
+    int requestedEnd = 0;   // the render was asked for [sampleBegin, requestedEnd); 0: unknown
     uint32_t seed = 0;
     std::vector<float> accum, accumSq;  // 4 floats per pixel each
     FilmProvenance provenance;
@@ -117,6 +118,11 @@ SceneBufferBytes sceneBufferBytes(const SceneArrays& arrays);
 // Everything a launch needs besides the scene arrays: camera, film, filter tables, light and
 // environment parameters (sample range, seed and mis_mode are left for the caller).
 dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays);
+
+// Throws std::runtime_error starting with `what` (e.g. the checkpoint's path) unless `film` can
+// be continued by a render of `width` x `height` with `options`: same provenance (the device
+// aside), seed and first sample, and no more samples than the render asks for.
+void checkCanResume(const FilmState& film, const RenderOptions& options, int width, int height, const std::string& what);
 
 class Renderer {
 public:

@@ -50,6 +50,11 @@ struct Fnv1a64 {
         for (int i = 0; i < 8; ++i) b[i] = (unsigned char)(v >> (8 * i));
         add(b, 8);
     }
+    std::string hex() const {
+        char s[17];
+        std::snprintf(s, sizeof s, "%016" PRIx64, h);
+        return s;
+    }
 };
 
 }  // namespace
@@ -69,9 +74,14 @@ std::string fingerprintFiles(const std::vector<std::string>& paths) {
         }
         if (in.bad()) throw std::runtime_error(path + ": read error while fingerprinting the scene");
     }
-    char hex[17];
-    std::snprintf(hex, sizeof hex, "%016" PRIx64, hash.h);
-    return hex;
+    return hash.hex();
+}
+
+std::string fingerprintText(const std::string& text) {
+    Fnv1a64 hash;
+    hash.add((uint64_t)text.size());
+    hash.add(reinterpret_cast<const unsigned char*>(text.data()), text.size());
+    return hash.hex();
 }
 
 }  // namespace kettle

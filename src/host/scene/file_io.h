@@ -14,5 +14,7 @@ std::optional<std::string> readWholeFile(const std::string& path, std::string* w
 // renders read the same inputs (Scene::inputFiles), wherever the files live; not cryptographic.
 // Throws std::runtime_error naming a file that cannot be read.
 std::string fingerprintFiles(const std::vector<std::string>& paths);
+// The same hash over text in memory.
+std::string fingerprintText(const std::string& text);
 
 }  // namespace kettle
