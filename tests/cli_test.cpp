@@ -18,6 +18,7 @@
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
+#include <vector>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -41,6 +42,32 @@ CliRun runKettle(const std::string& args, const std::string& env = "") {
     ss << in.rdbuf();
     fs::remove(log);
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+// Starts `kettle ARGS...` (output discarded), waits until `file` exists (the render is under
+// way), sends `sig` and returns the exit status; -1 when the file never appeared (the child is
+// killed and reaped, so nothing is left running).
+int signalOnceWritten(const std::vector<std::string>& args, const fs::path& file, int sig, int timeoutSeconds) {
+    pid_t pid = fork();
+    if (pid < 0) return -1;
+    if (pid == 0) {
+        int devnull = open("/dev/null", O_WRONLY);
+        dup2(devnull, 1);
+        dup2(devnull, 2);
+        std::vector<char*> argv{const_cast<char*>(KETTLE_BINARY)};
+        for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+        argv.push_back(nullptr);
+        execv(KETTLE_BINARY, argv.data());
+        _exit(127);
+    }
+    for (int i = 0; i < timeoutSeconds * 50 && !fs::exists(file); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const bool started = fs::exists(file);
+    kill(pid, started ? sig : SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!started) return -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 fs::path writeTemp(const std::string& name, const std::string& text) {
@@ -300,30 +327,14 @@ TEST(Cli, KernelBuildErrorNamesFileAndLine) {
 TEST(Cli, InterruptedRenderKeepsAccumulatedImage) {
     fs::path out = fs::temp_directory_path() / "kettle_cli_interrupted.exr";
     fs::remove(out);
-    pid_t pid = fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-        int devnull = open("/dev/null", O_WRONLY);
-        dup2(devnull, 1);
-        dup2(devnull, 2);
-        // Big enough to take minutes: 1 spp per pass at this resolution.
-        execl(KETTLE_BINARY, KETTLE_BINARY, "render", (std::string(KETTLE_SCENES_DIR) + "/spheres.pbrt").c_str(),
-              "--spp", "100000", "-q", "--checkpoint", "0.5", "-o", out.c_str(), (char*)nullptr);
-        _exit(127);
-    }
     fs::path checkpoint = fs::temp_directory_path() / "kettle_cli_interrupted.checkpoint.exr";
     fs::remove(checkpoint);
-    for (int i = 0; i < 1200 && !fs::exists(checkpoint); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (!fs::exists(checkpoint)) {
-        kill(pid, SIGKILL);  // not left running after the test
-        waitpid(pid, nullptr, 0);
-        FAIL() << "no checkpoint within 60 s";
-    }
-    kill(pid, SIGINT);
-    int status = 0;
-    waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFEXITED(status));
-    EXPECT_EQ(WEXITSTATUS(status), 130);
+    // Big enough to take minutes: 1 spp per pass at this resolution.
+    const int code = signalOnceWritten({"render", std::string(KETTLE_SCENES_DIR) + "/spheres.pbrt", "--spp", "100000",
+                                        "-q", "--checkpoint", "0.5", "-o", out.string()},
+                                       checkpoint, SIGINT, 60);
+    ASSERT_NE(code, -1) << "no checkpoint within 60 s";
+    EXPECT_EQ(code, 130);
     Image img = readImageRgb(out.string());
     EXPECT_GT(img.spp, 0);
     EXPECT_LT(img.spp, 100000);
@@ -339,32 +350,16 @@ TEST(Cli, ShardStoppedBySigtermKeepsItsSamplesAndResumesExactly) {
     fs::path dir = fs::temp_directory_path() / ("kettle_cli_shard_" + std::to_string(getpid()));
     fs::create_directories(dir);
     const std::string part = (dir / "part.exr").string(), whole = (dir / "whole.exr").string();
-    pid_t pid = fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-        int devnull = open("/dev/null", O_WRONLY);
-        dup2(devnull, 1);
-        dup2(devnull, 2);
-        // About 170 samples per pass at 48x32: 4000 samples take some seconds on two cores.
-        execl(KETTLE_BINARY, KETTLE_BINARY, "render", kSmallScene.c_str(), "--samples", "3:4000", "--seed", "2", "-q",
-              "--checkpoint", "0.3", "-o", part.c_str(), (char*)nullptr);
-        _exit(127);
-    }
-    for (int i = 0; i < 1200 && !fs::exists(part); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (!fs::exists(part)) {
-        kill(pid, SIGKILL);
-        waitpid(pid, nullptr, 0);
-        FAIL() << "no partial film within 24 s";
-    }
-    kill(pid, SIGTERM);
-    int status = 0;
-    waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFEXITED(status));
-    if (WEXITSTATUS(status) == 0) {
+    // About 170 samples per pass at 48x32: 4000 samples take some seconds on two cores.
+    const int code = signalOnceWritten({"render", kSmallScene, "--samples", "3:4000", "--seed", "2", "-q", "--checkpoint",
+                                        "0.3", "-o", part},
+                                       part, SIGTERM, 24);
+    ASSERT_NE(code, -1) << "no partial film within 24 s";
+    if (code == 0) {
         fs::remove_all(dir);
         GTEST_SKIP() << "the shard finished before the signal (a fast device): nothing was interrupted";
     }
-    ASSERT_EQ(WEXITSTATUS(status), 130);
+    ASSERT_EQ(code, 130);
     FilmState stopped = readCheckpoint(part);
     EXPECT_EQ(stopped.sampleBegin, 3);
     EXPECT_EQ(stopped.requestedEnd, 4003);
