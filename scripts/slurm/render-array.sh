@@ -127,7 +127,7 @@ positive() {  # NAME VALUE
 positive --spp "$spp"
 positive --shards "$shards"
 spp=$((10#$spp)) shards=$((10#$shards))
-((spp <= 1 << 31)) || die "--spp $spp is too large (at most 2^31)"
+((spp <= 1 << 24)) || die "--spp $spp is too large (a film counts at most 2^24 samples per pixel)"
 ((shards <= spp)) || die "--shards $shards is more than --spp $spp: a shard would have no samples"
 if [[ -n $max_running ]]; then
     positive --max-running "$max_running"

@@ -167,8 +167,8 @@ shard_range() {  # N K I -> "B E"
 # part written -> merge starts, merge start -> merged file written; and Slurm's own
 # StartTime/EndTime (whole seconds).
 report_overheads() {  # SUBMIT_MS ARRAY_JOB MERGE_JOB PARTS OUT
-    local submit=$1 aj=$2 mj=$3 parts=$4 out=$5 first='' last=0 t mstart=0 l kind id start end rest
-    while read -r kind id start end rest; do
+    local submit=$1 aj=$2 mj=$3 parts=$4 out=$5 first='' last=0 t mstart=0 l kind start end rest
+    while read -r kind _ start end rest; do
         if [[ $kind == shard ]]; then
             if [[ $start != - ]]; then
                 t=$(epoch_ms "$start")
