@@ -82,7 +82,8 @@ add_custom_target(kettle_version
   COMMAND ${CMAKE_COMMAND} -DVERSION=${PROJECT_VERSION} -DROOT=${PROJECT_SOURCE_DIR} -DOUT=${KETTLE_VERSION_CPP}
           -P ${PROJECT_SOURCE_DIR}/cmake/write_version.cmake
   BYPRODUCTS ${KETTLE_VERSION_CPP}
-  COMMENT "Version string")
+  COMMENT "Version string"
+  VERBATIM)
 
 add_executable(kettle ${PROJECT_SOURCE_DIR}/src/host/cli/main.cpp ${KETTLE_VERSION_CPP})
 add_dependencies(kettle kettle_version)

@@ -45,8 +45,9 @@ CliRun runKettle(const std::string& args, const std::string& env = "") {
 }
 
 // Starts `kettle ARGS...` (output discarded), waits until `file` exists (the render is under
-// way), sends `sig` and returns the exit status; -1 when the file never appeared (the child is
-// killed and reaped, so nothing is left running).
+// way), sends `sig` and returns the exit status. Otherwise: -1 when the file never appeared (the
+// child is killed and reaped, so nothing is left running), -2 - CODE when kettle exited with CODE
+// before writing it, -128 - SIGNAL when the signal killed it.
 int signalOnceWritten(const std::vector<std::string>& args, const fs::path& file, int sig, int timeoutSeconds) {
     pid_t pid = fork();
     if (pid < 0) return -1;
@@ -60,14 +61,17 @@ int signalOnceWritten(const std::vector<std::string>& args, const fs::path& file
         execv(KETTLE_BINARY, argv.data());
         _exit(127);
     }
-    for (int i = 0; i < timeoutSeconds * 50 && !fs::exists(file); ++i)
+    int status = 0;
+    for (int i = 0; i < timeoutSeconds * 50 && !fs::exists(file); ++i) {
+        if (waitpid(pid, &status, WNOHANG) == pid)  // it ended before writing the file
+            return WIFEXITED(status) ? -2 - WEXITSTATUS(status) : -1;
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
     const bool started = fs::exists(file);
     kill(pid, started ? sig : SIGKILL);
-    int status = 0;
     waitpid(pid, &status, 0);
     if (!started) return -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -128 - WTERMSIG(status);
 }
 
 fs::path writeTemp(const std::string& name, const std::string& text) {
@@ -333,7 +337,7 @@ TEST(Cli, InterruptedRenderKeepsAccumulatedImage) {
     const int code = signalOnceWritten({"render", std::string(KETTLE_SCENES_DIR) + "/spheres.pbrt", "--spp", "100000",
                                         "-q", "--checkpoint", "0.5", "-o", out.string()},
                                        checkpoint, SIGINT, 60);
-    ASSERT_NE(code, -1) << "no checkpoint within 60 s";
+    ASSERT_GE(code, 0) << "no checkpoint within 60 s, or kettle ended otherwise (" << code << ")";
     EXPECT_EQ(code, 130);
     Image img = readImageRgb(out.string());
     EXPECT_GT(img.spp, 0);
@@ -354,7 +358,7 @@ TEST(Cli, ShardStoppedBySigtermKeepsItsSamplesAndResumesExactly) {
     const int code = signalOnceWritten({"render", kSmallScene, "--samples", "3:4000", "--seed", "2", "-q", "--checkpoint",
                                         "0.3", "-o", part},
                                        part, SIGTERM, 24);
-    ASSERT_NE(code, -1) << "no partial film within 24 s";
+    ASSERT_GE(code, 0) << "no partial film within 24 s, or kettle ended otherwise (" << code << ")";
     if (code == 0) {
         fs::remove_all(dir);
         GTEST_SKIP() << "the shard finished before the signal (a fast device): nothing was interrupted";

@@ -157,7 +157,7 @@ say "temp folder $tmp; $(
     "$kettle" --version 2> /dev/null | head -n 1
 ) (copied from $kettle_src); POCL_CACHE_DIR=${POCL_CACHE_DIR:-(unset: the PoCL default)}"
 cluster_started=1
-conf=$("$local_cluster" start "$tmp") || fail "local-cluster.sh start $tmp failed"
+conf=$(LOCAL_CLUSTER_OWNER=$$ "$local_cluster" start "$tmp") || fail "local-cluster.sh start $tmp failed"
 eval "$conf"
 cpus=$(sinfo -h -o %c)
 device=$("$kettle" devices 2>&1 | sed 's/^ *//' | paste -sd ' ' -)

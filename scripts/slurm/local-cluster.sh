@@ -21,7 +21,8 @@
 # unix socket). DIR is created if missing and made 0755 (munged refuses a 0700 folder).
 # The cluster: one node named after `hostname -s` with CPUs=$(nproc), partition "test"
 # (default, MaxTime 30 min), select/cons_tres + CR_CPU (1-CPU tasks run side by side),
-# sched/backfill with 1 s intervals, cred_expire=5 (a requeued job restarts ~6 s later),
+# sched/backfill with 1 s intervals, cred_expire=20 (a requeued job restarts ~21 s later; shorter risks
+# "credential expired" on a loaded machine),
 # KillWait=5, MinJobAge=600 (no slurmdbd: ended jobs stay in scontrol/squeue for 10 min),
 # two free ports picked at random. See tests/slurm/README.md for the quirks behind each.
 #
@@ -122,8 +123,11 @@ stepds_gone() {
 }
 
 cmd_stop() {
-    local i ctld slurmd munged rc=0
+    local i ctld slurmd munged watchdog rc=0
     export SLURM_CONF=$dir/slurm.conf
+    # The owner's watchdog (start), unless it is the one stopping (it execs this script).
+    watchdog=$(recorded_pid watchdog)
+    if [[ -n $watchdog && $watchdog != "$$" ]] && kill -0 "$watchdog" 2> /dev/null; then kill "$watchdog" 2> /dev/null || true; fi
     ctld=$(recorded_pid slurmctld) slurmd=$(recorded_pid slurmd) munged=$(recorded_pid munged)
     if runs slurmctld "$ctld"; then
         # slurmstepd and the jobs outlive slurmd: cancel them first, while slurmd runs.
@@ -176,10 +180,10 @@ pick_ports() {  # two free consecutive ports in 20000-59999
     return 1
 }
 
-wait_until() {  # SECONDS WHAT COMMAND...: poll every 0.1 s
-    local limit=$1 what=$2 i
+wait_until() {  # SECONDS WHAT COMMAND...: poll every 0.1 s, for SECONDS of wall time
+    local limit=$1 what=$2 end=$((SECONDS + $1))
     shift 2
-    for ((i = 0; i < limit * 10; i++)); do
+    while ((SECONDS <= end)); do
         "$@" && return 0
         sleep 0.1
     done
@@ -187,7 +191,7 @@ wait_until() {  # SECONDS WHAT COMMAND...: poll every 0.1 s
 }
 
 cmd_start() {
-    local why t0 sock node port cpus cred_expire=5 munged_pid ctld_pid slurmd_pid
+    local why t0 sock node port cpus cred_expire=20 munged_pid ctld_pid slurmd_pid
     why=$(cmd_check) || die "$why"
     t0=$(date +%s.%N)
     mkdir -p -- "$dir" || die "cannot create $dir"
@@ -294,6 +298,13 @@ EOF
         [[ $(sinfo -h -N -n "$node" -o %T 2> /dev/null) == idle ]]
     }
     wait_until 60 "node $node to be idle" node_idle
+    # LOCAL_CLUSTER_OWNER=PID: stop the cluster when that process ends, however it ends (ctest
+    # SIGKILLs a test past its timeout, and no trap of the test runs then).
+    if [[ -n ${LOCAL_CLUSTER_OWNER:-} ]]; then
+        setsid bash -c 'while kill -0 "$1" 2> /dev/null; do sleep 1; done; exec "$2" stop "$3"' \
+            watchdog "$LOCAL_CLUSTER_OWNER" "$(realpath -- "$0")" "$dir" < /dev/null > "$dir/log/watchdog.out" 2>&1 &
+        echo "watchdog $!" >> "$(pid_file)"
+    fi
     trap - EXIT
     say "cluster up in $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.3f", b - a }') s:" \
         "$(sinfo -h -o '%P %a %D %T %N')"

@@ -107,10 +107,10 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
-wait_until() {  # SECONDS WHAT COMMAND...: poll every 0.1 s
-    local limit=$1 what=$2 i
+wait_until() {  # SECONDS WHAT COMMAND...: poll every 0.1 s, for SECONDS of wall time
+    local limit=$1 what=$2 end=$((SECONDS + $1))
     shift 2
-    for ((i = 0; i < limit * 10; i++)); do
+    while ((SECONDS <= end)); do
         "$@" && return 0
         sleep 0.1
     done
@@ -121,7 +121,7 @@ wait_until() {  # SECONDS WHAT COMMAND...: poll every 0.1 s
 t_start=$(now_ms)
 say "temp folder $tmp"
 cluster_started=1
-conf=$("$local_cluster" start "$tmp") || fail "scripts/slurm/local-cluster.sh start $tmp failed"
+conf=$(LOCAL_CLUSTER_OWNER=$$ "$local_cluster" start "$tmp") || fail "scripts/slurm/local-cluster.sh start $tmp failed"
 eval "$conf"
 [[ ${SLURM_CONF:-} == "$tmp/slurm.conf" ]] || fail "local-cluster.sh start printed '$conf', not export SLURM_CONF=$tmp/slurm.conf"
 cpus=$(sinfo -h -o %c)
@@ -317,7 +317,10 @@ say "scenario 3: 2 shards of $spp3 spp with --requeue: shard 0 gets SIGTERM (sca
 t0=$(now_ms)
 s3=$tmp/s3
 mkdir -p "$s3"
-args3=("$scene" --spp "$spp3" --shards 2 --out "$s3/merged.exr" --kettle "$kettle" --render-args "--seed 7" --time=10 --requeue)
+# --checkpoint: each part is on disk once its shard is under way, so the signals below go when
+# both have rendered something, not after a fixed sleep.
+args3=("$scene" --spp "$spp3" --shards 2 --out "$s3/merged.exr" --kettle "$kettle" --render-args "--seed 7 --checkpoint 0.5"
+    --time=10 --requeue)
 submit "${args3[@]}"
 S3_array=$sub_array S3_merge=$sub_merge S3_parts=$sub_parts
 started() {  # the shard's log line comes right before exec kettle
@@ -325,10 +328,11 @@ started() {  # the shard's log line comes right before exec kettle
         grep -q '^kettle-shard:' "$S3_parts/logs/${S3_array}_1.log" 2> /dev/null
 }
 wait_until 60 "both shards to start" started
-sleep 2  # into the render, past the kernel build
+parts_written() { [[ -e $S3_parts/part-0.exr && -e $S3_parts/part-1.exr ]]; }
+wait_until 120 "both shards to write their first checkpoint" parts_written
 l0=$(task_line "$S3_array" 0) l1=$(task_line "$S3_array" 1)
 if [[ $(field "$l0" JobState) != RUNNING || $(field "$l1" JobState) != RUNNING ]]; then
-    say "  NOTE: a shard ended within 2 s (raise KETTLE_SLURM_RESUME_SPP): the signal and requeue reach a finished shard"
+    say "  NOTE: a shard ended before the signal (raise KETTLE_SLURM_RESUME_SPP): the signal and requeue reach a finished shard"
 fi
 scancel --signal=TERM --batch "${S3_array}_0" 2> /dev/null || say "  NOTE: scancel --signal: shard 0 had ended"
 scontrol requeue "${S3_array}_1" || fail "scontrol requeue ${S3_array}_1 failed"

@@ -162,13 +162,18 @@ int runRender(const RenderArgs& args) {
         asked.provenance = provenance;
         // Before any device work: a checkpoint of another scene, build, seed or range is refused here.
         kettle::checkCanResume(resumed, asked, scene.film.xResolution, scene.film.yResolution, args.resume);
-        if (resumed.provenance.device != provenance.device)
-            provenance.device = resumed.provenance.device + "; " + provenance.device;
+        const std::string& before = resumed.provenance.device;
+        const std::string lastDevice = before.substr(before.rfind("; ") == std::string::npos ? 0 : before.rfind("; ") + 2);
+        if (!before.empty() && lastDevice != provenance.device) provenance.device = before + "; " + provenance.device;
+        else if (!before.empty()) provenance.device = before;
         if (shard && resumed.spp == spp) {
             // A requeued shard whose part is complete: nothing to render.
             std::fprintf(stderr, "kettle: %s already holds samples [%d, %d): nothing to render\n", args.resume.c_str(),
                          resumed.sampleBegin, resumed.sampleBegin + resumed.spp);
-            if (!std::filesystem::exists(out) || !std::filesystem::equivalent(out, args.resume)) {
+            std::error_code ec;
+            const bool inPlace = std::filesystem::equivalent(out, args.resume, ec);
+            if (!inPlace || resumed.requestedEnd != range.begin + range.count) {
+                resumed.requestedEnd = range.begin + range.count;  // what this shard asks for
                 kettle::writeCheckpoint(out, resumed);
                 std::fprintf(stderr, "kettle: wrote %s\n", out.c_str());
             }
@@ -216,8 +221,8 @@ int runRender(const RenderArgs& args) {
     kettle::RenderStats stats;
     kettle::FilmState film;
     kettle::Image img = renderer.render(opt, stats, args.resume.empty() ? nullptr : &resumed, &film);
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
+    // The handlers stay until exit: a SIGTERM now (a time limit during the final write) must not
+    // kill the process before the samples it has are on disk.
     if (stats.interrupted && img.spp == 0) {
         std::fprintf(stderr, "kettle: interrupted before the first pass: nothing to write\n");
         return 130;
@@ -264,9 +269,11 @@ struct MergeArgs {
 
 int runMerge(const MergeArgs& a) {
     kettle::checkOutputPath(a.outfile);
-    for (const std::string& part : a.parts)
-        if (std::filesystem::exists(a.outfile) && std::filesystem::equivalent(a.outfile, part))
+    for (const std::string& part : a.parts) {
+        std::error_code ec;
+        if (std::filesystem::equivalent(a.outfile, part, ec))
             throw std::runtime_error(a.outfile + " is one of the parts: the merged image would overwrite it");
+    }
     kettle::MergeRequest req;
     req.parts = a.parts;
     req.expectedSpp = a.spp;
@@ -278,6 +285,7 @@ int runMerge(const MergeArgs& a) {
     for (const kettle::SampleRange& m : merged.missing)
         std::fprintf(stderr, "kettle: warning: missing samples %s: the image holds %d spp\n", kettle::describe(m).c_str(),
                      merged.film.spp);
+    for (const std::string& why : merged.incomplete) std::fprintf(stderr, "kettle: warning: %s\n", why.c_str());
     for (const std::string& d : merged.devices) std::fprintf(stderr, "kettle: rendered on %s\n", d.empty() ? "(unknown)" : d.c_str());
     kettle::ToneMap tone;
     tone.curve = kettle::parseToneCurve(a.toneCurve);
@@ -338,7 +346,7 @@ int runDevices() {
 int main(int argc, char** argv) {
     CLI::App app{"kettle: an OpenCL path tracer for glints and steam (pbrt-v4 scene subset)"};
     app.require_subcommand(1);
-    app.set_version_flag("--version", std::string("kettle ") + kettleVersion());
+    app.set_version_flag("--version", [] { return "kettle " + buildVersion(); });
 
     RenderArgs r;
     CLI::App* render = app.add_subcommand("render", "Render a pbrt-v4 scene file");

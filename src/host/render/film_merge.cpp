@@ -65,12 +65,12 @@ struct PartHeader {
 };
 
 // Refuses a part that does not belong with the first one, naming both files and what differs.
-void checkSameRender(const PartHeader& first, const PartHeader& p) {
-    auto differ = [&](const std::string& what, const std::string& a, const std::string& b) {
-        throw std::runtime_error(first.path + " and " + p.path + " are not parts of one render: " + what + " (" +
-                                 (a.empty() ? "unknown" : a) + " vs " + (b.empty() ? "unknown" : b) + ")");
+void checkSameRender(const PartHeader& first, const std::string& path, const FilmState& b) {
+    auto differ = [&](const std::string& what, const std::string& x, const std::string& y) {
+        throw std::runtime_error(first.path + " and " + path + " are not parts of one render: " + what + " (" +
+                                 (x.empty() ? "unknown" : x) + " vs " + (y.empty() ? "unknown" : y) + ")");
     };
-    const FilmState &a = first.film, &b = p.film;
+    const FilmState& a = first.film;
     if (a.width != b.width || a.height != b.height)
         differ("different resolutions", std::to_string(a.width) + "x" + std::to_string(a.height),
                std::to_string(b.width) + "x" + std::to_string(b.height));
@@ -90,7 +90,7 @@ MergedFilm mergeFilmParts(const MergeRequest& request) {
     if (request.parts.empty()) throw std::runtime_error("no parts to merge");
     std::vector<PartHeader> parts;
     for (const std::string& path : request.parts) parts.push_back({path, readCheckpoint(path, false)});
-    for (const PartHeader& p : parts) checkSameRender(parts.front(), p);
+    for (const PartHeader& p : parts) checkSameRender(parts.front(), p.path, p.film);
 
     // In sample order, so the result does not depend on the order the files were given in.
     std::stable_sort(parts.begin(), parts.end(), [](const PartHeader& a, const PartHeader& b) {
@@ -145,7 +145,7 @@ MergedFilm mergeFilmParts(const MergeRequest& request) {
         FilmState f = readCheckpoint(p.path);
         if (f.sampleBegin != p.film.sampleBegin || f.spp != p.film.spp)
             throw std::runtime_error(p.path + " changed while being merged (is its shard still running?)");
-        checkSameRender(parts.front(), {p.path, f});
+        checkSameRender(parts.front(), p.path, f);
         for (size_t i = 0; i < f.accumSq.size() / 4; ++i)
             if (f.accumSq[4 * i + 3] != (float)f.spp)
                 throw std::runtime_error(p.path + ": pixel " + std::to_string(i) + " counts " +

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <unistd.h>
 #include <stdexcept>
 
 namespace kettle {
@@ -29,6 +31,27 @@ float toneMapped(const ToneMap& tone, float x, float luminance) {
             return std::clamp((x * (2.51f * x + 0.03f)) / (x * (2.43f * x + 0.59f) + 0.14f), 0.0f, 1.0f);
     }
     return std::min(x, 1.0f);
+}
+
+// Writes `finalPath` through a hidden temporary beside it (".NAME.PID.tmp.EXT": the extension
+// OpenImageIO goes by, and no match for a part-*.exr glob), renamed into place: a kill mid-write
+// never leaves half a file, and two processes writing one path never share a temporary. A symlink
+// is followed (its target is replaced); the temporary is removed if anything fails.
+void writeAtomically(const std::string& finalPath, const std::function<void(const std::string&)>& write) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::path target = fs::is_symlink(finalPath, ec) ? fs::canonical(finalPath, ec) : fs::path(finalPath);
+    if (ec) target = finalPath;
+    const std::string ext = target.extension().string();
+    const fs::path tmp = target.parent_path() / ("." + target.stem().string() + "." + std::to_string(::getpid()) + ".tmp" + ext);
+    try {
+        write(tmp.string());
+        fs::rename(tmp, target, ec);
+        if (ec) throw std::runtime_error(finalPath + ": cannot move the file into place: " + ec.message());
+    } catch (...) {
+        fs::remove(tmp, ec);
+        throw;
+    }
 }
 
 }  // namespace
@@ -55,13 +78,17 @@ void checkOutputPath(const std::string& path) {
     std::filesystem::path dir = std::filesystem::path(path).parent_path();
     if (!dir.empty() && !std::filesystem::is_directory(dir))
         throw std::runtime_error(path + ": output directory " + dir.string() + " does not exist");
+    // Files are written through a temporary beside them (writeAtomically): the folder must take it.
+    if (::access(dir.empty() ? "." : dir.c_str(), W_OK) != 0)
+        throw std::runtime_error(path + ": output directory " + (dir.empty() ? std::string(".") : dir.string()) +
+                                 " is not writable");
 }
 
-void writeImage(const std::string& finalPath, const Image& img, bool withVariance, const ToneMap& tone) {
-    checkOutputPath(finalPath);
+namespace {
+
+void writeImageFile(const std::string& path, const std::string& finalPath, const Image& img, bool withVariance,
+                    const ToneMap& tone) {
     std::string ext = extensionOf(finalPath);
-    // Written beside and renamed into place, so a kill mid-write never leaves half an image.
-    const std::string path = finalPath + ".tmp." + ext;
     auto out = OIIO::ImageOutput::create(path);
     if (!out) throw std::runtime_error(path + ": cannot create image writer: " + OIIO::geterror());
     bool exr = ext == "exr";
@@ -95,12 +122,17 @@ void writeImage(const std::string& finalPath, const Image& img, bool withVarianc
         }
         ok = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
     }
-    if (!ok) throw std::runtime_error(path + ": writing failed: " + out->geterror());
-    if (!out->close()) throw std::runtime_error(path + ": closing failed: " + out->geterror());
-    std::error_code ec;
-    std::filesystem::rename(path, finalPath, ec);
-    if (ec) throw std::runtime_error(finalPath + ": cannot move the image into place: " + ec.message());
+    if (!ok) throw std::runtime_error(finalPath + ": writing failed: " + out->geterror());
+    if (!out->close()) throw std::runtime_error(finalPath + ": closing failed: " + out->geterror());
 }
+
+}  // namespace
+
+void writeImage(const std::string& finalPath, const Image& img, bool withVariance, const ToneMap& tone) {
+    checkOutputPath(finalPath);
+    writeAtomically(finalPath, [&](const std::string& path) { writeImageFile(path, finalPath, img, withVariance, tone); });
+}
+
 
 Image readImageRgb(const std::string& path) {
     auto in = OIIO::ImageInput::open(path);
@@ -135,9 +167,6 @@ void writeCheckpoint(const std::string& path, const FilmState& film) {
     const size_t pixels = (size_t)film.width * film.height;
     if (film.accum.size() != pixels * 4 || film.accumSq.size() != pixels * 4)
         throw std::runtime_error(path + ": film state has the wrong size");
-    std::string tmp = path + ".tmp.exr";
-    auto out = OIIO::ImageOutput::create(tmp);
-    if (!out) throw std::runtime_error(tmp + ": cannot create image writer: " + OIIO::geterror());
     OIIO::ImageSpec spec(film.width, film.height, 8, OIIO::TypeDesc::FLOAT);
     spec.channelnames = {"sum.R", "sum.G", "sum.B", "sum.W", "m2.R", "m2.G", "m2.B", "m2.N"};
     spec.attribute("kettle:checkpoint", 1);
@@ -157,11 +186,12 @@ void writeCheckpoint(const std::string& path, const FilmState& film) {
             all[8 * p + c] = film.accum[4 * p + c];
             all[8 * p + 4 + c] = film.accumSq[4 * p + c];
         }
-    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, all.data()) || !out->close())
-        throw std::runtime_error(tmp + ": writing the checkpoint failed: " + out->geterror());
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) throw std::runtime_error(path + ": cannot move the checkpoint into place: " + ec.message());
+    writeAtomically(path, [&](const std::string& tmp) {
+        auto out = OIIO::ImageOutput::create(tmp);
+        if (!out) throw std::runtime_error(path + ": cannot create image writer: " + OIIO::geterror());
+        if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, all.data()) || !out->close())
+            throw std::runtime_error(path + ": writing the checkpoint failed: " + out->geterror());
+    });
 }
 
 FilmState readCheckpoint(const std::string& path, bool withSums) {

@@ -29,15 +29,15 @@ struct ToneMap {
 ToneMap::Curve parseToneCurve(const std::string& name);
 
 // Throws std::runtime_error naming the file on failure or an unknown extension. EXR ignores the
-// tone map (it stays linear). Written to PATH.tmp.EXT and renamed into place.
+// tone map (it stays linear). Written to a hidden temporary beside it and renamed into place.
 void writeImage(const std::string& path, const Image& img, bool withVariance = false, const ToneMap& tone = {});
 Image readImageRgb(const std::string& path);
 
 // Checkpoints and shard partials: the film's running sums as an 8-channel float EXR (sum.R/G/B/W,
 // m2.R/G/B/N) with the sample range, seed and provenance in the metadata (kettle:spp,
 // kettle:sample_begin, kettle:seed, kettle:scene_fingerprint, kettle:version, kettle:estimator,
-// kettle:device). Written to a temporary file and renamed, so a kill during the write leaves the
-// previous checkpoint intact. withSums = false reads the metadata only.
+// kettle:device). Written to a hidden temporary beside it and renamed, so a kill during the write
+// leaves the previous checkpoint intact. withSums = false reads the metadata only.
 void writeCheckpoint(const std::string& path, const FilmState& film);
 FilmState readCheckpoint(const std::string& path, bool withSums = true);
 
