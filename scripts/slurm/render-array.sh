@@ -2,6 +2,11 @@
 # Sharded kettle render through one Slurm job array plus a merge job (issue 11).
 # Run with --help for the usage. Needs only bash, coreutils and the Slurm client commands.
 set -euo pipefail
+# Empty arrays under set -u ("${a[@]}") need bash 4.4; the shard scripts run on the nodes' bash too.
+if ((BASH_VERSINFO[0] < 4 || (BASH_VERSINFO[0] == 4 && BASH_VERSINFO[1] < 4))); then
+    echo "${0##*/}: needs bash 4.4 or newer (this is $BASH_VERSION)" >&2
+    exit 1
+fi
 
 prog=${0##*/}
 
