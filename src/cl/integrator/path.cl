@@ -27,12 +27,12 @@ static inline float path_bsdf_hit_weight(uint mis_mode, bool prev_delta, float b
     return power_heuristic(bsdf_pdf, light_pdf);
 }
 
-// Russian roulette (pbrt-v4 rule): from the second scattering event on, survive with max(beta)
-// (times eta_scale). false: the path ends (also when beta is zero).
-static inline bool path_russian_roulette(Rng* rng, float3* beta, float eta_scale, uint depth) {
+// Russian roulette (pbrt-v4's rule, from the rr_depth-th scattering event on: pbrt-v4 2, kettle 5):
+// survive with max(beta) (times eta_scale). false: the path ends (also when beta is zero).
+static inline bool path_russian_roulette(Rng* rng, float3* beta, float eta_scale, uint depth, uint rr_depth) {
     float rr_beta = max_component(*beta) * eta_scale;
     if (!(max_component(*beta) > 0.0f)) return false;
-    if (rr_beta < 1.0f && depth > 1) {
+    if (rr_beta < 1.0f && depth >= rr_depth) {
         float q = fmax(0.0f, 1.0f - rr_beta);
         if (rng_next(rng) < q) return false;
         *beta /= 1.0f - q;
@@ -109,7 +109,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                     prev_medium = true;
                     prev_seg = seg;
                     prev_t = ev.t;
-                    if (!path_russian_roulette(rng, &beta, eta_scale, depth)) break;
+                    if (!path_russian_roulette(rng, &beta, eta_scale, depth, prm->rr_depth)) break;
                     ray.o = x;
                     ray.d = wi;
                     ray.has_differentials = false;
@@ -239,7 +239,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         prev_pdf = bs.pdf;
         prev_p = sh.p;
         prev_medium = false;
-        if (!path_russian_roulette(rng, &beta, eta_scale, depth)) break;
+        if (!path_russian_roulette(rng, &beta, eta_scale, depth, prm->rr_depth)) break;
         if (prm->medium_count > 0u) medium = medium_toward(sc->tri_medium[h.prim], medium, wi_world, ng_outside);
 
         ray.o = surface_offset_origin(sh.p, sh.ng, wi_world);

@@ -219,6 +219,8 @@ typedef struct {
     uint medium_count;            // 0: no media (the integrator skips every medium step)
     uint media_sampling;          // MEDIA_SAMPLING_*: which techniques reach lights from media
     float march_step;             // MEDIA_SAMPLING_MARCH: the ray marcher's step, in voxels
+    uint rr_depth;                // Russian roulette from the rr_depth-th scattering event on
+                                  // (2: pbrt-v4's rule; 5, the default, as Mitsuba 3)
 } RenderParams;
 
 #define MEDIA_SAMPLING_DELTA 0u        // distance sampling (delta tracking) only: pbrt-v4, Mitsuba 3

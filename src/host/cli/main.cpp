@@ -69,6 +69,7 @@ struct RenderArgs {
     std::string mediaSampling = "mis";
     float marchStep = 1.0f;
     std::string samples;  // "BEGIN:COUNT": render one shard of a longer render
+    int rrDepth = 5;
 };
 
 struct SampleShard {
@@ -98,6 +99,7 @@ SampleShard parseSampleShard(const std::string& text) {
 // must agree on them.
 std::string estimatorOptions(const RenderArgs& a, const kettle::Scene& scene) {
     std::string s = "light-sampling=" + a.misMode + " media-sampling=" + a.mediaSampling;
+    s += " rr-depth=" + std::to_string(a.rrDepth);
     if (a.mediaSampling == "march") {
         char step[32];
         std::snprintf(step, sizeof step, "%.9g", a.marchStep);
@@ -209,6 +211,7 @@ int runRender(const RenderArgs& args) {
                         : args.mediaSampling == "march"       ? MEDIA_SAMPLING_MARCH
                                                               : MEDIA_SAMPLING_MIS;
     opt.marchStep = args.marchStep;
+    opt.rrDepth = args.rrDepth;
     opt.checkpointSeconds = args.checkpointSeconds;
     opt.onCheckpoint = [&](const kettle::FilmState& film) {
         kettle::writeCheckpoint(checkpoint, film);
@@ -387,6 +390,10 @@ int main(int argc, char** argv) {
                        "whole pixel per sample, least noise, a slightly wider pixel filter)")
         ->check(CLI::Range(1, 1 << 20));
 
+    render->add_option("--rr-depth", r.rrDepth,
+                       "Russian roulette from this scattering event on (default 5, as Mitsuba 3; pbrt-v4's "
+                       "rule is 2): for efficiency experiments")
+        ->check(CLI::Range(1, 1 << 16));
     render->add_option("--samples", r.samples,
                        "Render samples BEGIN .. BEGIN+COUNT-1 of every pixel (BEGIN:COUNT) and write them as a partial "
                        "film (.exr) for `kettle merge`: one shard of a render split across machines. SIGTERM writes "

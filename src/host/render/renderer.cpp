@@ -162,6 +162,7 @@ dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays
     p.camera_medium = arrays.cameraMedium;
     p.media_sampling = MEDIA_SAMPLING_MIS;
     p.march_step = 1.0f;
+    p.rr_depth = 5u;
 
     const SceneFilter& f = scene.filter;
     p.filter_type = f.type == SceneFilter::Type::Box ? FILTER_BOX : FILTER_GAUSSIAN;
@@ -243,6 +244,7 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
     params.mis_mode = options.misMode;
     params.media_sampling = options.mediaSampling;
     params.march_step = options.marchStep;
+    params.rr_depth = (uint32_t)std::max(1, options.rrDepth);
     params.glint_footprint_mode = options.glintFootprintMode;
     if (options.glintFootprintSpp > 0) params.glint_footprint_scale = 1.0f / (12.0f * (float)options.glintFootprintSpp);
     const size_t pixels = (size_t)params.width * params.height;

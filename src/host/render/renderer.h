@@ -66,6 +66,8 @@ struct RenderOptions {
     uint32_t misMode = MIS_BOTH;  // MIS_LIGHT_ONLY / MIS_BSDF_ONLY: one technique only (tests, charts)
     uint32_t mediaSampling = MEDIA_SAMPLING_MIS;  // MEDIA_SAMPLING_*: how media reach the lights
     float marchStep = 1.0f;  // MEDIA_SAMPLING_MARCH: the ray marcher's step in voxels
+    int rrDepth = 5;         // Russian roulette from this scattering event on (pbrt-v4: 2;
+                             // 5 as Mitsuba 3: 1.4-2.4x less noise per sample, docs/peers/)
     uint32_t glintFootprintMode = GLINT_FOOTPRINT_FULL;
     int glintFootprintSpp = 0;  // > 0: glint footprints are 1/N of a pixel; 0: the Sampler's pixelsamples
     // 0: enough samples per launch for about 2^18 camera samples (small images would otherwise
