@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # kettle vs Mitsuba 3, equal-time efficiency per scene (bench/peers/README.md).
 #   bench/peers/run.sh --quick     # a few minutes: 128x128, references 256 spp, ladder 4,16 x 2
-#   bench/peers/run.sh             # the full run: 256x256, references 2048 spp, ladder 4,16,64 x 2 (~25 min)
+#   bench/peers/run.sh             # the full run: 256x256, references 2048 spp, ladder 4,16,64 x 2 (19 min on 2 shared cores)
 # Other options: bench/peers/run.sh --help. Outputs in docs/peers/, renders in build/peers/.
 # Environment: MITSUBA_VENV (default build/mitsuba-venv), KETTLE (default build/kettle),
 # DRJIT_LIBLLVM_PATH (found by itself on Debian 12 once libllvm19 is installed).
