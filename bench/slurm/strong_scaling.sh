@@ -61,6 +61,8 @@ job_times=$repo/scripts/slurm/job-times.sh
 for f in "$local_cluster" "$render_array" "$job_times"; do
     [[ -x $f ]] || fail "$f is missing or not executable"
 done
+# shellcheck source=../../scripts/slurm/lib.sh
+source "${local_cluster%/*}/lib.sh"
 if ! why=$("$local_cluster" check 2>&1); then
     say "SKIP: $why"
     exit 77
@@ -79,24 +81,8 @@ unset POCL_MAX_PTHREAD_COUNT   # the plain render and the a<K> shards use every 
 
 tmp=$(mktemp -d "${KETTLE_BENCH_TMP:-/tmp}/kbench.XXXXXX")
 cluster_started=0
-cleanup() {
-    local rc=$?
-    set +e
-    trap - EXIT INT TERM
-    if ((cluster_started)) && ! "$local_cluster" stop "$tmp"; then
-        ((rc != 0)) || rc=1
-    fi
-    if ((rc != 0)); then
-        "$local_cluster" logs "$tmp" >&2
-        say "exit $rc; kept $tmp"
-    elif [[ ${KETTLE_BENCH_KEEP:-0} == 1 ]]; then
-        say "kept $tmp"
-    else
-        rm -rf -- "$tmp"
-    fi
-    exit "$rc"
-}
-trap cleanup EXIT
+print_logs() { "$local_cluster" logs "$tmp" >&2; }
+trap 'finish_cluster_script "$local_cluster" "$tmp" "$cluster_started" "${KETTLE_BENCH_KEEP:-0}" print_logs' EXIT
 trap 'exit 130' INT TERM
 
 kettle=$tmp/kettle

@@ -33,6 +33,9 @@ set -euo pipefail
 
 say() { printf '[local-cluster %s] %s\n' "$(date +%T)" "$*" >&2; }
 die() { say "error: $*"; exit 1; }
+fail() { die "$@"; }  # for lib.sh
+# shellcheck source=lib.sh
+source "$(dirname -- "$(realpath -- "${BASH_SOURCE[0]}")")/lib.sh"
 
 usage() {
     sed -n '2,/^set -euo/{/^set -euo/d;s/^# \{0,1\}//;p}' "$0"
@@ -69,20 +72,23 @@ runs() {  # NAME PID
     [[ ${stat%% *} != Z ]]
 }
 
+gone_within() {  # TENTHS NAME PID: 0 once the process has gone, 1 if it still runs after TENTHS
+    local i
+    for ((i = 0; i < $1; i++)); do
+        runs "$2" "$3" || return 0
+        sleep 0.1
+    done
+    return 1
+}
+
 stop_pid() {  # NAME PID: TERM, up to 10 s, then KILL; 1 if it survives
-    local name=$1 pid=$2 i
+    local name=$1 pid=$2
     runs "$name" "$pid" || return 0
     kill -TERM "$pid" 2> /dev/null || true
-    for ((i = 0; i < 100; i++)); do
-        runs "$name" "$pid" || return 0
-        sleep 0.1
-    done
+    gone_within 100 "$name" "$pid" && return 0
     say "$name (pid $pid) ignored SIGTERM for 10 s: SIGKILL"
     kill -KILL "$pid" 2> /dev/null || true
-    for ((i = 0; i < 20; i++)); do
-        runs "$name" "$pid" || return 0
-        sleep 0.1
-    done
+    gone_within 20 "$name" "$pid" && return 0
     say "$name (pid $pid) survived SIGKILL"
     return 1
 }
@@ -180,15 +186,6 @@ pick_ports() {  # two free consecutive ports in 20000-59999
     return 1
 }
 
-wait_until() {  # SECONDS WHAT COMMAND...: poll every 0.1 s, for SECONDS of wall time
-    local limit=$1 what=$2 end=$((SECONDS + $1))
-    shift 2
-    while ((SECONDS <= end)); do
-        "$@" && return 0
-        sleep 0.1
-    done
-    die "timed out after ${limit} s waiting for $what"
-}
 
 cmd_start() {
     local why t0 sock node port cpus cred_expire=20 munged_pid ctld_pid slurmd_pid

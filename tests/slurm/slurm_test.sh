@@ -45,6 +45,8 @@ skip() {
 
 local_cluster=$(realpath -m -- "$2")/scripts/slurm/local-cluster.sh
 [[ -x $local_cluster ]] || fail "$local_cluster is missing or not executable"
+# shellcheck source=../../scripts/slurm/lib.sh
+source "${local_cluster%/*}/lib.sh"
 why=$("$local_cluster" check 2>&1) || skip "$why"
 
 [[ -f $1 && -x $1 ]] || fail "kettle binary '$1' is not an executable file"
@@ -86,36 +88,9 @@ print_logs() {
     done
 }
 
-cleanup() {
-    local rc=$?
-    set +e
-    trap - EXIT INT TERM
-    # cancels the remaining jobs while slurmd still runs, then stops the daemons by their pids
-    if ((cluster_started)) && ! "$local_cluster" stop "$tmp"; then
-        ((rc != 0)) || rc=1
-    fi
-    if ((rc != 0)); then
-        print_logs
-        say "exit $rc; kept $tmp for debugging"
-    elif [[ ${KETTLE_SLURM_KEEP:-0} == 1 ]]; then
-        say "kept $tmp"
-    else
-        rm -rf -- "$tmp"
-    fi
-    exit "$rc"
-}
-trap cleanup EXIT
+# local-cluster.sh stop cancels the remaining jobs while slurmd still runs, then stops the daemons.
+trap 'finish_cluster_script "$local_cluster" "$tmp" "$cluster_started" "${KETTLE_SLURM_KEEP:-0}" print_logs' EXIT
 trap 'exit 130' INT TERM
-
-wait_until() {  # SECONDS WHAT COMMAND...: poll every 0.1 s, for SECONDS of wall time
-    local limit=$1 what=$2 end=$((SECONDS + $1))
-    shift 2
-    while ((SECONDS <= end)); do
-        "$@" && return 0
-        sleep 0.1
-    done
-    fail "timed out after ${limit} s waiting for $what"
-}
 
 # ---------------------------------------------------------------- daemons
 t_start=$(now_ms)
