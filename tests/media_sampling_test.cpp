@@ -452,10 +452,12 @@ std::vector<float> distancePdf(ocl::Context& ctx, const HostMedium& h, glm::vec3
     return out.readVector<float>(n);
 }
 
+// Transmittance estimates by ratio tracking (`kernel` test_medium_transmittance) or the unbiased
+// ray march (test_medium_transmittance_series).
 std::vector<dev::float4> transmittance(ocl::Context& ctx, const HostMedium& h, glm::vec3 o, glm::vec3 d, float ta, float tb,
-                                       uint32_t seed, uint32_t n) {
+                                       uint32_t seed, uint32_t n, const char* kernel = "test_medium_transmittance") {
     ocl::Buffer mb(ctx, sizeof(h.m), &h.m), db = ocl::Buffer::fromVector(ctx, h.density), out(ctx, (size_t)n * sizeof(dev::float4));
-    ctx.kernel(kProgram, "test_medium_transmittance")
+    ctx.kernel(kProgram, kernel)
         .arg(0, mb).arg(1, db).arg(2, f4(o)).arg(3, f4(d)).arg(4, ta).arg(5, tb).arg(6, seed).arg(7, out).arg(8, n).run(n);
     return out.readVector<dev::float4>(n);
 }
@@ -744,6 +746,61 @@ TEST(MediaSampling, RatioTrackingMatchesExactTransmittance) {
     }
     HostMedium hom = homogeneous(sa, ss);
     std::vector<dev::float4> T = transmittance(ctx, hom, o, d, 0.5f, 2.0f, 1u, 64);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR((&T[7].x)[c], std::exp(-st[c] * 1.5), 1e-6);
+}
+
+// --- Unbiased ray march -----------------------------------------------------------------------------
+
+// The unbiased ray march (TRANSMITTANCE_SERIES) on RatioTrackingMatchesExactTransmittance's
+// chromatic grid and intervals, plus the coefficients x6 (tau up to 21: the pivot's Russian
+// roulette, and terms s (c - X) of order one): each channel's mean within 4 SE of exp(-sigma_t,c
+// tau), every estimate finite. Its point: on the whole ray its standard deviation is under a
+// fifth of ratio tracking's (measured 0.02x-0.1x). Homogeneous media are exact.
+TEST(MediaSampling, UnbiasedMarchMatchesExactTransmittance) {
+    ocl::Context& ctx = test::deviceContext();
+    const uint32_t N = 200000;
+    const glm::vec3 sa(0.3f, 0.6f, 0.1f), ss(1.0f, 0.9f, 0.5f);
+    const glm::dvec3 st = glm::dvec3(sa) + glm::dvec3(ss);
+    HostMedium base = grid(sa, ss);
+    const glm::vec3 o(-1.2f, -0.3f, 0.1f), d = glm::normalize(glm::vec3(1.0f, 0.45f, 0.2f));
+    HostGridRay ray(base, o, d);
+    struct Interval {
+        const char* name;
+        float ta, tb;
+        float sigmaScale;
+    };
+    const Interval intervals[] = {{"whole ray", 0.0f, 4.0f, 1.0f},
+                                  {"sub-interval", (float)(0.6 * ray.t0 + 0.4 * ray.t1), (float)(0.2 * ray.t0 + 0.8 * ray.t1), 1.0f},
+                                  {"whole ray, dense", 0.0f, 4.0f, 2.0f},
+                                  {"whole ray, very dense", 0.0f, 4.0f, 6.0f}};
+    uint32_t seed = 900;
+    for (const Interval& iv : intervals) {
+        SCOPED_TRACE(iv.name);
+        const double tau = (ray.depth(iv.tb) - ray.depth(iv.ta)) * iv.sigmaScale;
+        const HostMedium h = grid(sa * iv.sigmaScale, ss * iv.sigmaScale);
+        std::vector<dev::float4> T = transmittance(ctx, h, o, d, iv.ta, iv.tb, seed++, N, "test_medium_transmittance_series");
+        std::vector<dev::float4> R = transmittance(ctx, h, o, d, iv.ta, iv.tb, seed++, N);
+        for (int c = 0; c < 3; ++c) {
+            std::vector<double> x(N), r(N);
+            size_t bad = 0;
+            for (uint32_t k = 0; k < N; ++k) {
+                x[k] = (&T[k].x)[c];
+                r[k] = (&R[k].x)[c];
+                bad += !std::isfinite(x[k]);
+            }
+            EXPECT_EQ(bad, 0u);
+            MeanSe m = meanSe(x), mr = meanSe(r);
+            double exact = std::exp(-st[c] * tau);
+            EXPECT_LT(std::abs(m.mean - exact), 4 * m.se) << "channel " << c << ": " << m.mean << " +- " << m.se << ", exact "
+                                                           << exact << " (tau " << st[c] * tau << ")";
+            if (iv.sigmaScale == 1.0f && iv.ta == 0.0f)
+                EXPECT_LT(m.se, 0.2 * mr.se) << "channel " << c << ": no less noisy than ratio tracking";
+            std::printf("[ info ] %s, channel %d: SD %.3g (ratio tracking %.3g), exact %.4g\n", iv.name, c,
+                        m.se * std::sqrt((double)N), mr.se * std::sqrt((double)N), exact);
+        }
+    }
+    HostMedium hom = homogeneous(sa, ss);
+    std::vector<dev::float4> T = transmittance(ctx, hom, o, d, 0.5f, 2.0f, 1u, 64, "test_medium_transmittance_series");
     for (int c = 0; c < 3; ++c) EXPECT_NEAR((&T[7].x)[c], std::exp(-st[c] * 1.5), 1e-6);
 }
 

@@ -42,7 +42,7 @@ def header(maxdepth, width, height, medium_lines, camera_medium):
         f"LookAt {EYE[0]} {EYE[1]} {EYE[2]}  {TARGET[0]} {TARGET[1]} {TARGET[2]}  {UP[0]} {UP[1]} {UP[2]}\n"
         f"Camera \"perspective\" \"float fov\" {FOV}\n"
         f"Film \"rgb\" \"integer xresolution\" {width} \"integer yresolution\" {height} \"string filename\" \"out.exr\"\n"
-        f"Sampler \"independent\" \"integer pixelsamples\" 16\n"
+        f"Sampler \"zsobol\" \"integer pixelsamples\" 16\n"
         f"PixelFilter \"box\"\n"
         f"Integrator \"volpath\" \"integer maxdepth\" {maxdepth}\n"
         f"WorldBegin\n")

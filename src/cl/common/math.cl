@@ -11,6 +11,8 @@ static inline float max_component(float3 c) { return fmax(c.x, fmax(c.y, c.z)); 
 static inline float sqr(float x) { return x * x; }
 static inline float safe_sqrt(float x) { return sqrt(fmax(x, 0.0f)); }
 static inline bool all_finite3(float3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }
+// Zero in every channel (NaN is not zero). For signed estimates, where max_component > 0 is wrong.
+static inline bool all_zero3(float3 v) { return v.x == 0.0f && v.y == 0.0f && v.z == 0.0f; }
 
 // Orthonormal frame around a unit normal (Duff et al. 2017, branchless).
 typedef struct {

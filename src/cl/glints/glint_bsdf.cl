@@ -90,7 +90,10 @@ static inline float glint_lattice_max(void) {
 static inline bool glint_bsdf_sample(const Material* m, const GlintBuffers* g, const GlintQuery* q, float3 wo,
                                      bool entering, float uc, float2 u, float3* wi, float* pdf, float3* weight) {
     if (!q->valid || !(wo.z > 0.0f)) return false;
-    Rng rng = rng_make(as_uint(u.x), as_uint(u.y), as_uint(uc) ^ 0x9e3779b9u);
+    // Keyed by a hash of the three: float bits are too regular to key pcg4d directly (the
+    // sampler's chi-square failed for one dimension layout).
+    uint4 key = rng_pcg4d((uint4)(as_uint(u.x), as_uint(u.y), as_uint(uc), 0x9e3779b9u));
+    Rng rng = rng_make(key.x, key.y, key.z);
     // Footprint's Cholesky factor (Sigma_p is SPD after the footprint's floor; PSD works too).
     float w01 = q->sigma_p.y * q->sigma_p.y;
     float det_p = fmax(fma(q->sigma_p.x, q->sigma_p.z, -w01) + fma(-q->sigma_p.y, q->sigma_p.y, w01), 0.0f);

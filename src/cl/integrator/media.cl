@@ -13,6 +13,8 @@
 //   DELTA: B, C (pbrt-v4, Mitsuba 3);  EQUIANGULAR: A, C for point and triangle lights, B, C for
 //   the others (infinite and distant lights cannot be equi-angular sampled);  MIS: A, B, C;
 //   MARCH: as EQUIANGULAR, with ray-marched transmittances (biased; for charts of that bias).
+// Transmittances (A's camera segment, every shadow ray) come from params->transmittance: the
+// unbiased ray march of media/medium.cl for MIS and EQUIANGULAR, ratio tracking for DELTA.
 // params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
 // (BSDF only), as on surfaces. In MIS, A takes part only where the segment subtends at least
 // MEDIA_EQ_MIN_ANGLE at the light point or is optically thin (majorant depth below
@@ -65,6 +67,12 @@ typedef struct {
 
 #define MEDIA_EQ_MIN_ANGLE 0.5f  // radians
 #define MEDIA_EQ_THIN_DEPTH 1.0f
+// A's pdf counts this many times in every weight, as if A took that many samples (the power
+// heuristic with sample counts; the weights still sum to one). A's samples are stratified by the
+// sampler and its transmittances marched, so its variance is below what its pdf alone suggests:
+// on the plume with a light inside, mis had 3.6x equi-angular's error at 64 spp with weight 1,
+// 0.99x with 4 (and 1.0x with 16); with a far light 4 was no worse than 1 (bench/media).
+#define MEDIA_EQ_WEIGHT 4.0f
 
 // Whether A takes part for this segment and light point (see the header). Outside MIS, A is the
 // only technique for point and triangle lights and must always take part.
@@ -126,7 +134,7 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     if (!(max_component(radiance_over) > 0.0f)) return (float3)(0.0f);
     float f = phase_eval(-seg->d, wi, m->g);
     float p_dist = (tech.dist || tech.phase) ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
-    float w = media_power3(pdf_t * light_pdf, tech.dist ? p_dist * light_pdf : 0.0f,
+    float w = media_power3(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, tech.dist ? p_dist * light_pdf : 0.0f,
                            (tech.phase && !point) ? p_dist * f : 0.0f);
     if (!(w > 0.0f)) return (float3)(0.0f);
     float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, camera_rng);
@@ -158,7 +166,7 @@ static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, c
     float light_pdf = l->select_pdf * ls.pdf;
     float p_eq = tech.eq ? media_equiangular_pdf(sc->params, seg, x + ls.wi * ls.distance, t) : 0.0f;
     float p_dist = media_distance_pdf_for(sc, seg, t, p_eq > 0.0f);
-    float w = media_power3(p_dist * light_pdf, p_eq * light_pdf, (tech.phase && !ls.is_delta) ? p_dist * f : 0.0f);
+    float w = media_power3(p_dist * light_pdf, MEDIA_EQ_WEIGHT * p_eq * light_pdf, (tech.phase && !ls.is_delta) ? p_dist * f : 0.0f);
     if (!(w > 0.0f)) return (float3)(0.0f);
     float3 T = scene_transmittance(sc, x, ls.wi, ls.distance, seg->medium, shadow_rng, rays);
     return T * ls.radiance * (f * w / light_pdf);
@@ -172,7 +180,7 @@ static inline float media_phase_hit_weight(const SceneView* sc, __global const L
     if (!tech.phase) return 0.0f;
     float p_eq = tech.eq ? media_equiangular_pdf(sc->params, seg, y, t) : 0.0f;
     float p_dist = media_distance_pdf_for(sc, seg, t, p_eq > 0.0f);
-    return media_power3(p_dist * phase_pdf, tech.dist ? p_dist * light_pdf : 0.0f, p_eq * light_pdf);
+    return media_power3(p_dist * phase_pdf, tech.dist ? p_dist * light_pdf : 0.0f, MEDIA_EQ_WEIGHT * p_eq * light_pdf);
 }
 
 #endif

@@ -85,11 +85,14 @@ static inline bool scene_occluded(const SceneView* sc, float3 o, float3 d, float
 }
 
 // The transmittance of medium m over [ta, tb] of the ray as the render's technique estimates it:
-// ratio tracking, or the ray marcher of MEDIA_SAMPLING_MARCH.
+// the biased ray marcher of MEDIA_SAMPLING_MARCH, else params->transmittance's unbiased one.
+// Unbiased estimates may be slightly negative: callers test for zero, not for positive.
 static inline float3 scene_medium_transmittance(const SceneView* sc, const Medium* m, float3 o, float3 d, float ta,
                                                 float tb, Rng* r) {
     if (sc->params->media_sampling == MEDIA_SAMPLING_MARCH)
         return medium_transmittance_marched(sc->medium_density, m, o, d, ta, tb, sc->params->march_step, r);
+    if (sc->params->transmittance == TRANSMITTANCE_SERIES)
+        return medium_transmittance_series(sc->medium_density, m, o, d, ta, tb, r);
     return medium_transmittance(sc->medium_density, m, o, d, ta, tb, r);
 }
 
@@ -109,7 +112,7 @@ static inline float3 scene_transmittance(const SceneView* sc, float3 o, float3 d
         if (medium != MEDIUM_NONE) {
             Medium m = sc->media[medium];
             T *= scene_medium_transmittance(sc, &m, o, d, tmin, t_end, r);
-            if (!(max_component(T) > 0.0f)) return (float3)(0.0f);
+            if (all_zero3(T)) return (float3)(0.0f);
         }
         if (h.prim == ~0u) return T;
         if (sc->materials[sc->infos[h.prim].material].type != MATERIAL_INTERFACE) return (float3)(0.0f);

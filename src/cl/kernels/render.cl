@@ -26,7 +26,7 @@ KETTLE_KERNEL void render_megakernel(__global const RenderParams* params KETTLE_
     float4 acc = accum[pixel];
     float4 acc_sq = accum_sq[pixel];
     for (uint s = params->sample_begin; s < params->sample_begin + params->sample_count; ++s) {
-        Rng rng = rng_make(pixel, s, params->seed);
+        Rng rng = rng_make_sampler(pixel, s, params->seed, params->sampler);
         float2 u_filter = rng_next2(&rng);
         float2 u_lens = rng_next2(&rng);
         float w;

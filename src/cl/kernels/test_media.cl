@@ -87,6 +87,18 @@ KETTLE_KERNEL void test_medium_transmittance(__global const Medium* medium, __gl
     out[i] = (float4)(T, 0.0f);
 }
 
+// The unbiased ray march over [ta, tb] of o + t d: out[i] = (transmittance estimate, 0).
+KETTLE_KERNEL void test_medium_transmittance_series(__global const Medium* medium, __global const float* density,
+                                                    float4 o, float4 d, float ta, float tb, uint seed,
+                                                    __global float4* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    const Medium m = *medium;
+    Rng rng = rng_make(i, 0u, seed);
+    float3 T = medium_transmittance_series(density, &m, o.xyz, d.xyz, ta, tb, &rng);
+    out[i] = (float4)(T, 0.0f);
+}
+
 // The grid's trilinear density at grid coordinates p[i].xyz: out[i].
 KETTLE_KERNEL void test_medium_density(__global const Medium* medium, __global const float* density,
                                        __global const float4* p, __global float* out, uint count) {

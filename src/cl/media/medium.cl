@@ -373,6 +373,76 @@ static inline float3 medium_transmittance_marched(__global const float* density,
     return exp(-(m->sigma_a.xyz + m->sigma_s.xyz) * depth);
 }
 
+// The integral of the unit density over [t0, t1] of grid ray g, marched through the majorant
+// cells (empty ones skipped: their density is 0): in each cell steps of at most one voxel and of
+// at most unit majorant optical depth, every step sampled at `offset` (0..1) into it. Unbiased
+// for a uniform offset (systematic sampling), and accurate wherever the density is smooth at
+// the voxel scale. *steps counts the density lookups.
+static inline float medium_grid_depth_marched(__global const float* density, const Medium* m, const GridRay* g,
+                                              float t0, float t1, float offset, uint* steps) {
+    MajorantWalk walk = majorant_walk_start(m, g, t0, t1);
+    float voxels_per_t = length(g->d);
+    float ca, cb, mu, sum = 0.0f;
+    while (majorant_walk_next(density, m, &walk, &ca, &cb, &mu)) {
+        if (!(mu > 0.0f) || !(cb > ca)) continue;  // empty cell
+        float len = cb - ca;
+        // fmin(fmax()) and not clamp: a NaN count must not reach the conversion.
+        float n_f = ceil(fmax(len * voxels_per_t, mu * len));
+        uint n = (uint)fmin(fmax(n_f, 1.0f), (float)MEDIUM_MAX_STEPS);
+        *steps += n;
+        if (*steps > MEDIUM_MAX_STEPS) return INFINITY;
+        float h = len / (float)n, cell = 0.0f;
+        for (uint i = 0; i < n; ++i) cell += medium_grid_density(density, m, g->o + (ca + ((float)i + offset) * h) * g->d);
+        sum += cell * h;
+    }
+    return sum;
+}
+
+// Transmittance over [ta, tb] by an unbiased ray march: exp(-s D) for unit-density optical depth
+// D = int density and rgb coefficients s, as exp(-s c) sum_k (s (c - D))^k / k! around a pivot c,
+// one jittered march (medium_grid_depth_marched). Each (c - D) of a term is a further independent
+// march, so every term is unbiased; the first is always taken, later ones by Russian roulette on
+// the size of the term so far, which makes the sum unbiased too (the power-series estimators of
+// Georgiev et al. 2019 with a marched pivot, as in Kettunen et al. 2021). Marches are nearly
+// exact, so the terms fall fast and the noise is that of ray marching, without its bias (exp of
+// an unbiased depth is biased high). An estimate can be slightly negative. A pivot transmittance
+// below MEDIUM_RATIO_RR_THRESHOLD plays Russian roulette before the corrections are marched.
+#define MEDIUM_SERIES_TAIL 0.05f  // later terms smaller than this are taken with probability |term| / it
+static inline float3 medium_transmittance_series(__global const float* density, const Medium* m, float3 o, float3 d,
+                                                 float ta, float tb, Rng* r) {
+    if (!(tb > ta)) return (float3)(1.0f);
+    if (m->type != MEDIUM_GRID) return medium_exp_depth(m->sigma_a.xyz + m->sigma_s.xyz, tb - ta);
+    float t0, t1;
+    if (!(m->majorant > 0.0f) || !medium_clip(m, o, d, tb, &t0, &t1)) return (float3)(1.0f);
+    t0 = fmax(t0, ta);
+    if (!(t1 > t0)) return (float3)(1.0f);
+    GridRay g = medium_grid_ray(m, o, d);
+    float3 s = m->sigma_a.xyz + m->sigma_s.xyz;
+    uint steps = 0;
+    float c = medium_grid_depth_marched(density, m, &g, t0, t1, rng_next(r), &steps);
+    if (!(c < INFINITY)) return (float3)(0.0f);  // out of steps: bounded time over an unbiased answer
+    if (!(c > 0.0f)) return (float3)(1.0f);      // no density on the way: nothing to correct
+    float3 T = exp(-s * c);
+    float q = max_component(T);
+    if (q < MEDIUM_RATIO_RR_THRESHOLD) {
+        if (!(rng_next(r) < q)) return (float3)(0.0f);
+        T /= q;
+    }
+    float3 term = (float3)(1.0f), sum = (float3)(1.0f);
+    for (uint k = 1u;; ++k) {
+        if (k > 1u) {
+            float keep = fmin(1.0f, max_component(fabs(term)) / MEDIUM_SERIES_TAIL);
+            if (!(rng_next(r) < keep)) break;
+            term /= keep;
+        }
+        float x = medium_grid_depth_marched(density, m, &g, t0, t1, rng_next(r), &steps);
+        if (!(x < INFINITY)) return (float3)(0.0f);
+        term *= s * ((c - x) / (float)k);
+        sum += term;
+    }
+    return T * sum;
+}
+
 // The density with which delta tracking (medium_sample_distance) puts a real collision at t on
 // [0, tmax] (sub-normalised: what passes carries the rest), in the grey medium of mean
 // coefficients: mean(sigma_t)(t) exp(-int_0^t mean(sigma_t)). Exact for a homogeneous medium;

@@ -35,7 +35,8 @@
     OFFSET(RenderParams, glint_footprint_scale) OFFSET(RenderParams, glint_footprint_mode)       \
     OFFSET(RenderParams, camera_medium) OFFSET(RenderParams, medium_count)                       \
     OFFSET(RenderParams, media_sampling) OFFSET(RenderParams, march_step)                        \
-    OFFSET(RenderParams, rr_depth)                                                               \
+    OFFSET(RenderParams, rr_depth) OFFSET(RenderParams, sampler)                                 \
+    OFFSET(RenderParams, transmittance)                                                          \
     SIZE(RayRecord) OFFSET(RayRecord, direction)                                                 \
     SIZE(HitRecord) OFFSET(HitRecord, prim) OFFSET(HitRecord, b2)
 

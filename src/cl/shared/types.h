@@ -221,7 +221,16 @@ typedef struct {
     float march_step;             // MEDIA_SAMPLING_MARCH: the ray marcher's step, in voxels
     uint rr_depth;                // Russian roulette from the rr_depth-th scattering event on
                                   // (2: pbrt-v4's rule; 5, the default, as Mitsuba 3)
+    uint sampler;                 // SAMPLER_*: how a sample's bounce dimensions are drawn
+    uint transmittance;           // TRANSMITTANCE_*: how a grid's transmittance is estimated
 } RenderParams;
+
+// Transmittance through grids (MEDIA_SAMPLING_MARCH marches whatever this says):
+#define TRANSMITTANCE_RATIO 0u   // ratio tracking (pbrt-v4, Mitsuba 3): the delta baseline's
+#define TRANSMITTANCE_SERIES 1u  // unbiased ray march (media/medium.cl): mis and equiangular's
+
+#define SAMPLER_INDEPENDENT 0u  // every dimension an independent hash (pbrt-v4 "independent")
+#define SAMPLER_SOBOL 1u        // padded Owen-scrambled Sobol (0,2)-sequences, common/rng.cl
 
 #define MEDIA_SAMPLING_DELTA 0u        // distance sampling (delta tracking) only: pbrt-v4, Mitsuba 3
 #define MEDIA_SAMPLING_EQUIANGULAR 1u  // equi-angular for point and area lights (distance for the others)

@@ -70,6 +70,8 @@ struct RenderArgs {
     float marchStep = 1.0f;
     std::string samples;  // "BEGIN:COUNT": render one shard of a longer render
     int rrDepth = 5;
+    std::string sampler;  // empty: the scene's Sampler
+    std::string transmittance;  // empty: the media technique's
 };
 
 struct SampleShard {
@@ -95,11 +97,32 @@ SampleShard parseSampleShard(const std::string& text) {
     return {(int)begin, (int)count};
 }
 
+// SAMPLER_* of the render: --sampler, else the scene's.
+uint32_t samplerFor(const RenderArgs& a, const kettle::Scene& scene) {
+    if (a.sampler.empty()) return kettle::samplerOf(scene.sampler);
+    return a.sampler == "independent" ? SAMPLER_INDEPENDENT : SAMPLER_SOBOL;
+}
+
+uint32_t mediaSamplingFor(const RenderArgs& a) {
+    return a.mediaSampling == "delta"         ? MEDIA_SAMPLING_DELTA
+           : a.mediaSampling == "equiangular" ? MEDIA_SAMPLING_EQUIANGULAR
+           : a.mediaSampling == "march"       ? MEDIA_SAMPLING_MARCH
+                                              : MEDIA_SAMPLING_MIS;
+}
+
+// TRANSMITTANCE_* of the render: --transmittance, else the media technique's.
+uint32_t transmittanceFor(const RenderArgs& a) {
+    if (a.transmittance.empty()) return kettle::transmittanceFor(mediaSamplingFor(a));
+    return a.transmittance == "ratio" ? TRANSMITTANCE_RATIO : TRANSMITTANCE_SERIES;
+}
+
 // The options that change what a sample estimates, as they take effect: parts and checkpoints
 // must agree on them.
 std::string estimatorOptions(const RenderArgs& a, const kettle::Scene& scene) {
     std::string s = "light-sampling=" + a.misMode + " media-sampling=" + a.mediaSampling;
     s += " rr-depth=" + std::to_string(a.rrDepth);
+    s += std::string(" sampler=") + kettle::samplerName(samplerFor(a, scene));
+    if (a.mediaSampling != "march") s += std::string(" transmittance=") + kettle::transmittanceName(transmittanceFor(a));
     if (a.mediaSampling == "march") {
         char step[32];
         std::snprintf(step, sizeof step, "%.9g", a.marchStep);
@@ -206,12 +229,11 @@ int runRender(const RenderArgs& args) {
     opt.misMode = args.misMode == "light" ? MIS_LIGHT_ONLY : args.misMode == "bsdf" ? MIS_BSDF_ONLY : MIS_BOTH;
     opt.glintFootprintMode = args.glintFootprint == "axes" ? GLINT_FOOTPRINT_AXES : GLINT_FOOTPRINT_FULL;
     opt.glintFootprintSpp = args.glintFootprintSpp;
-    opt.mediaSampling = args.mediaSampling == "delta"         ? MEDIA_SAMPLING_DELTA
-                        : args.mediaSampling == "equiangular" ? MEDIA_SAMPLING_EQUIANGULAR
-                        : args.mediaSampling == "march"       ? MEDIA_SAMPLING_MARCH
-                                                              : MEDIA_SAMPLING_MIS;
+    opt.mediaSampling = mediaSamplingFor(args);
+    opt.transmittance = (int)transmittanceFor(args);
     opt.marchStep = args.marchStep;
     opt.rrDepth = args.rrDepth;
+    opt.sampler = (int)samplerFor(args, scene);
     opt.checkpointSeconds = args.checkpointSeconds;
     opt.onCheckpoint = [&](const kettle::FilmState& film) {
         kettle::writeCheckpoint(checkpoint, film);
@@ -394,6 +416,15 @@ int main(int argc, char** argv) {
                        "Russian roulette from this scattering event on (default 5, as Mitsuba 3; pbrt-v4's "
                        "rule is 2): for efficiency experiments")
         ->check(CLI::Range(1, 1 << 16));
+    render->add_option("--transmittance", r.transmittance,
+                       "Transmittance through density grids: series (unbiased ray march, the default of mis and "
+                       "equiangular) or ratio (ratio tracking, the default of delta, as pbrt-v4 and Mitsuba 3)")
+        ->check(CLI::IsMember({"ratio", "series"}));
+    render->add_option("--sampler", r.sampler,
+                       "independent or sobol (padded Owen-scrambled Sobol: every power-of-two run of a pixel's "
+                       "samples stratified in each pair of dimensions). Default: the scene's Sampler, where "
+                       "\"independent\" is independent and every other type (pbrt-v4's default zsobol too) is sobol")
+        ->check(CLI::IsMember({"independent", "sobol"}));
     render->add_option("--samples", r.samples,
                        "Render samples BEGIN .. BEGIN+COUNT-1 of every pixel (BEGIN:COUNT) and write them as a partial "
                        "film (.exr) for `kettle merge`: one shard of a render split across machines. SIGTERM writes "

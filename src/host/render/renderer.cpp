@@ -119,6 +119,20 @@ Renderer::Renderer(ocl::Context& ctx, const Scene& scene) : ctx_(ctx), scene_(sc
     buffers_ = SceneBuffers(ctx, arrays_);
 }
 
+uint32_t samplerOf(const SceneSampler& sampler) {
+    return sampler.type == "independent" ? SAMPLER_INDEPENDENT : SAMPLER_SOBOL;
+}
+
+const char* samplerName(uint32_t sampler) { return sampler == SAMPLER_INDEPENDENT ? "independent" : "sobol"; }
+
+uint32_t transmittanceFor(uint32_t mediaSampling) {
+    return mediaSampling == MEDIA_SAMPLING_DELTA ? TRANSMITTANCE_RATIO : TRANSMITTANCE_SERIES;
+}
+
+const char* transmittanceName(uint32_t transmittance) {
+    return transmittance == TRANSMITTANCE_RATIO ? "ratio" : "series";
+}
+
 dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays) {
     dev::RenderParams p;
     std::memset(&p, 0, sizeof(p));
@@ -163,6 +177,8 @@ dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays
     p.media_sampling = MEDIA_SAMPLING_MIS;
     p.march_step = 1.0f;
     p.rr_depth = 5u;
+    p.sampler = samplerOf(scene.sampler);
+    p.transmittance = transmittanceFor(p.media_sampling);
 
     const SceneFilter& f = scene.filter;
     p.filter_type = f.type == SceneFilter::Type::Box ? FILTER_BOX : FILTER_GAUSSIAN;
@@ -245,6 +261,9 @@ Image Renderer::render(const RenderOptions& options, RenderStats& stats, const F
     params.media_sampling = options.mediaSampling;
     params.march_step = options.marchStep;
     params.rr_depth = (uint32_t)std::max(1, options.rrDepth);
+    if (options.sampler >= 0) params.sampler = (uint32_t)options.sampler;
+    params.transmittance = options.transmittance >= 0 ? (uint32_t)options.transmittance
+                                                      : transmittanceFor(options.mediaSampling);
     params.glint_footprint_mode = options.glintFootprintMode;
     if (options.glintFootprintSpp > 0) params.glint_footprint_scale = 1.0f / (12.0f * (float)options.glintFootprintSpp);
     const size_t pixels = (size_t)params.width * params.height;

@@ -68,6 +68,8 @@ struct RenderOptions {
     float marchStep = 1.0f;  // MEDIA_SAMPLING_MARCH: the ray marcher's step in voxels
     int rrDepth = 5;         // Russian roulette from this scattering event on (pbrt-v4: 2;
                              // 5 as Mitsuba 3: 1.4-2.4x less noise per sample, docs/peers/)
+    int sampler = -1;        // SAMPLER_*, or -1: the scene's (samplerOf)
+    int transmittance = -1;  // TRANSMITTANCE_*, or -1: transmittanceFor(mediaSampling)
     uint32_t glintFootprintMode = GLINT_FOOTPRINT_FULL;
     int glintFootprintSpp = 0;  // > 0: glint footprints are 1/N of a pixel; 0: the Sampler's pixelsamples
     // 0: enough samples per launch for about 2^18 camera samples (small images would otherwise
@@ -120,6 +122,17 @@ SceneBufferBytes sceneBufferBytes(const SceneArrays& arrays);
 // Everything a launch needs besides the scene arrays: camera, film, filter tables, light and
 // environment parameters (sample range, seed and mis_mode are left for the caller).
 dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays);
+
+// SAMPLER_* for a scene's Sampler: "independent" samples independently; every other pbrt-v4
+// sampler (sobol, zsobol, paddedsobol, pmj02bn, halton, stratified) gets kettle's one stratified
+// sampler, padded Owen-scrambled Sobol (common/rng.cl). samplerName is its name on the CLI.
+uint32_t samplerOf(const SceneSampler& sampler);
+const char* samplerName(uint32_t sampler);
+
+// TRANSMITTANCE_* a media technique uses by default: ratio tracking for delta tracking (the
+// baseline, as pbrt-v4 and Mitsuba 3), the unbiased ray march for the others.
+uint32_t transmittanceFor(uint32_t mediaSampling);
+const char* transmittanceName(uint32_t transmittance);
 
 // Throws std::runtime_error starting with `what` (e.g. the checkpoint's path) unless `film` can
 // be continued by a render of `width` x `height` with `options`: same provenance (the device

@@ -330,7 +330,7 @@ private:
         s.type = type.text;
         if (type.text == "stratified") {
             // pbrt-v4's stratified sampler counts xsamples * ysamples, not pixelsamples. Its
-            // jitter switch is accepted and has no effect: kettle samples independently.
+            // jitter switch is accepted and has no effect: kettle's stratified sampler is Sobol.
             int x = ps.getInt("xsamples", 4), y = ps.getInt("ysamples", 4);
             if (x < 1) ps.fail("xsamples", describeOf(ps, "xsamples") + " must be >= 1");
             if (y < 1) ps.fail("ysamples", describeOf(ps, "ysamples") + " must be >= 1");

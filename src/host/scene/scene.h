@@ -56,7 +56,7 @@ struct SceneFilter {
 };
 
 struct SceneSampler {
-    std::string type = "zsobol";  // accepted for compatibility; kettle samples independently
+    std::string type = "zsobol";  // pbrt-v4's default; kettle has two samplers (render/renderer.h samplerOf)
     int pixelSamples = 16;
 };
 

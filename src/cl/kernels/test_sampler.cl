@@ -1,0 +1,30 @@
+// For tests: the sample values the render kernel's samplers give (common/rng.cl), in bulk, so the
+// host can check their stratification and uniformity.
+#include "shared/types.h"
+#include "common/kernel.h"
+#include "common/rng.cl"
+
+// Work item i is sample sample_begin + i % samples of pixel pixel_begin + i / samples:
+// out[i * dims + k] = its dimension k, drawn one at a time with rng_next.
+KETTLE_KERNEL void test_sampler_values(uint sampler, uint seed, uint pixel_begin, uint sample_begin, uint samples,
+                                       uint dims, __global float* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    Rng r = rng_make_sampler(pixel_begin + i / samples, sample_begin + i % samples, seed, sampler);
+    for (uint k = 0; k < dims; ++k) out[(size_t)i * dims + k] = rng_next(&r);
+}
+
+// As test_sampler_values, with rng_next2 for the pairs: out[i * 4 + 0..3] = rng_next, then
+// rng_next2 (which skips to the next even dimension), then rng_next.
+KETTLE_KERNEL void test_sampler_next2(uint sampler, uint seed, uint samples, __global float* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    Rng r = rng_make_sampler(i / samples, i % samples, seed, sampler);
+    float a = rng_next(&r);
+    float2 b = rng_next2(&r);
+    float c = rng_next(&r);
+    out[4 * (size_t)i] = a;
+    out[4 * (size_t)i + 1] = b.x;
+    out[4 * (size_t)i + 2] = b.y;
+    out[4 * (size_t)i + 3] = c;
+}
