@@ -801,7 +801,55 @@ TEST(MediaSampling, UnbiasedMarchMatchesExactTransmittance) {
     }
     HostMedium hom = homogeneous(sa, ss);
     std::vector<dev::float4> T = transmittance(ctx, hom, o, d, 0.5f, 2.0f, 1u, 64, "test_medium_transmittance_series");
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR((&T[7].x)[c], std::exp(-st[c] * 1.5), 1e-6);
+    for (const dev::float4& t : T)
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR((&t.x)[c], std::exp(-st[c] * 1.5), 1e-6);
+}
+
+// Where the march's samples can miss the density: an 8^3 grid, empty for x <= 3 and 1 from x = 4
+// on (the trilinear density rises from 0 to 1 over [3, 4]), majorant cells of 4 voxels, identity
+// transform. The ray along x at y = z = 3.5 over [-0.5, 3.5] (one cell) meets density only on
+// (3, 3.5], D = 1/8; the march's four 1-voxel steps miss it for half their offsets. The mean
+// must still be exp(-sigma_t D) within 4 SE (a pivot of 0 read as "no density" was 3-4% too
+// bright); and a segment with no density on the way is exactly 1.
+TEST(MediaSampling, UnbiasedMarchWhereItsSamplesMissTheDensity) {
+    ocl::Context& ctx = test::deviceContext();
+    const uint32_t N = 200000;
+    HostMedium h;
+    h.m.type = MEDIUM_GRID;
+    h.m.sigma_a = {0.2f, 0.4f, 0.1f, 0.0f};
+    h.m.sigma_s = {0.8f, 0.9f, 0.3f, 0.0f};
+    h.m.nx = h.m.ny = h.m.nz = 8;
+    h.m.grid_from_world[0] = {1, 0, 0, 0};
+    h.m.grid_from_world[1] = {0, 1, 0, 0};
+    h.m.grid_from_world[2] = {0, 0, 1, 0};
+    h.m.grid_lo = {-0.5f, -0.5f, -0.5f, 0.0f};
+    h.m.grid_hi = {7.5f, 7.5f, 7.5f, 0.0f};
+    h.density.assign(512, 0.0f);
+    for (int z = 0; z < 8; ++z)
+        for (int y = 0; y < 8; ++y)
+            for (int x = 4; x < 8; ++x) h.density[(z * 8 + y) * 8 + x] = 1.0f;
+    const float stMax = 1.3f;  // the largest sigma_t channel, times the largest density (1)
+    h.m.majorant = std::nextafter(stMax, INFINITY);
+    // Cells of 4 voxels over [-0.5, 7.5]: 2 per axis; every cell reads a sample at x >= 4.
+    h.m.mx = h.m.my = h.m.mz = 2;
+    h.m.cell_size = MEDIUM_MAJORANT_CELL;
+    h.m.majorant_offset = (uint32_t)h.density.size();
+    for (int c = 0; c < 8; ++c) h.density.push_back(h.m.majorant);
+    ASSERT_EQ(MEDIUM_MAJORANT_CELL, 4.0f);
+    const glm::vec3 o(-0.5f, 3.5f, 3.5f), d(1.0f, 0.0f, 0.0f);
+    const double D = 0.125, stc[3] = {1.0, 1.3, 0.4};
+    std::vector<dev::float4> T = transmittance(ctx, h, o, d, 0.0f, 4.0f, 31u, N, "test_medium_transmittance_series");
+    for (int c = 0; c < 3; ++c) {
+        std::vector<double> x(N);
+        for (uint32_t k = 0; k < N; ++k) x[k] = (&T[k].x)[c];
+        MeanSe m = meanSe(x);
+        double exact = std::exp(-stc[c] * D);
+        EXPECT_LT(std::abs(m.mean - exact), 4 * m.se + 1e-6) << "channel " << c << ": " << m.mean << " +- " << m.se
+                                                              << ", exact " << exact;
+    }
+    // x in [-0.5, 2.9]: a non-empty cell, but no density on the way: exactly 1.
+    std::vector<dev::float4> E = transmittance(ctx, h, o, d, 0.0f, 3.4f, 32u, 4096, "test_medium_transmittance_series");
+    for (const dev::float4& t : E) ASSERT_EQ(t.x, 1.0f);
 }
 
 }  // namespace

@@ -6,13 +6,13 @@
 // - SAMPLER_INDEPENDENT: each value an independent hash of the four.
 // - SAMPLER_SOBOL: "padded" Sobol. Dimensions pair up, (0, 1), (2, 3), ...; each pair is the
 //   first two Sobol dimensions, a (0, 2)-sequence in base 2, at a sample index shuffled per pixel
-//   and pair, each component Owen-scrambled per pixel and dimension. Every power-of-two run of a
-//   pixel's samples is then stratified in every pair and every single dimension (each of the
-//   2^m cells of any 2^a x 2^(m-a) grid holds one of 2^m samples), and every sample is still
-//   uniform over all dimensions jointly, so estimates stay unbiased. Pairs are decorrelated by
-//   their shuffles, not stratified jointly (the padding of pbrt-v4's PaddedSobolSampler and of
-//   Cycles' Sobol-Burley; Burley 2020, "Practical Hash-based Owen Scrambling", JCGT 9(4)).
-//   2D draws (rng_next2) start on an even dimension so they get one pair.
+//   and pair, each component Owen-scrambled per pixel and dimension. Every aligned power-of-two
+//   run of a pixel's samples, [k 2^m, (k + 1) 2^m), is then stratified in every pair and every
+//   single dimension (each of the 2^m cells of any 2^a x 2^(m-a) grid holds one of its 2^m
+//   samples), and every sample is still uniform over all dimensions jointly, so estimates stay
+//   unbiased. Pairs are decorrelated by their shuffles, not stratified jointly (the padding of
+//   pbrt-v4's PaddedSobolSampler and of Cycles' Sobol-Burley; Burley 2020, "Practical Hash-based
+//   Owen Scrambling", JCGT 9(4)). 2D draws (rng_next2) start on an even dimension: one pair.
 #ifndef KETTLE_COMMON_RNG_CL
 #define KETTLE_COMMON_RNG_CL
 

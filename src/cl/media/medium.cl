@@ -1,6 +1,6 @@
 // Participating media along one ray segment: coefficients (homogeneous, or a trilinear density
-// grid), distance sampling by delta tracking, transmittance by ratio tracking, and the
-// deterministic distance pdf the MIS weights use. shared/types.h (Medium) has the conventions.
+// grid), distance sampling by delta tracking, transmittance by ratio tracking or by an unbiased
+// ray march, and the deterministic distance pdf the MIS weights use. shared/types.h (Medium) has the conventions.
 //
 // Chromatic media: a homogeneous medium samples one channel's exponential (medium_sample_
 // homogeneous). Grid tracking decides with the mean of the rgb coefficients and carries the ratio
@@ -29,7 +29,8 @@ static inline float mean3(float3 v) { return (v.x + v.y + v.z) * (1.0f / 3.0f); 
 
 // Random-number streams of the media, apart from the bounce dimensions of common/rng.cl: each
 // path vertex has MEDIUM_STREAMS unbounded streams, each under a seed hashed from (seed, vertex,
-// stream). Not dimension offsets of the path's own stream: streams at dimensions 2^31 + k 2^18
+// stream), drawn by the path's sampler (Sobol: each stream's pairs stratified across a pixel's
+// samples). Not dimension offsets of the path's own stream: streams at dimensions 2^31 + k 2^18
 // came out correlated (a cloud's shadow rays biased by 0.4-1%, 7-11 standard errors, in
 // Media.PaddedAndCroppedGridsRenderTheSame; gone with hashed seeds).
 #define MEDIUM_STREAMS 4u
@@ -373,11 +374,16 @@ static inline float3 medium_transmittance_marched(__global const float* density,
     return exp(-(m->sigma_a.xyz + m->sigma_s.xyz) * depth);
 }
 
+// Steps of one march in one majorant cell at most (a cell whose majorant comes from one dense
+// voxel would otherwise take thousands); the march is unbiased for any step count.
+#define MEDIUM_MARCH_MAX_CELL_STEPS 64u
+
 // The integral of the unit density over [t0, t1] of grid ray g, marched through the majorant
 // cells (empty ones skipped: their density is 0): in each cell steps of at most one voxel and of
-// at most unit majorant optical depth, every step sampled at `offset` (0..1) into it. Unbiased
-// for a uniform offset (systematic sampling), and accurate wherever the density is smooth at
-// the voxel scale. *steps counts the density lookups.
+// at most unit majorant optical depth (at most MEDIUM_MARCH_MAX_CELL_STEPS), every step sampled
+// at `offset` (0..1) into it. Unbiased for a uniform offset (systematic sampling), and accurate
+// wherever the density is smooth at the voxel scale. *steps counts the density lookups (0: the
+// ray crossed no non-empty cell, so the integral is exactly 0).
 static inline float medium_grid_depth_marched(__global const float* density, const Medium* m, const GridRay* g,
                                               float t0, float t1, float offset, uint* steps) {
     MajorantWalk walk = majorant_walk_start(m, g, t0, t1);
@@ -388,9 +394,8 @@ static inline float medium_grid_depth_marched(__global const float* density, con
         float len = cb - ca;
         // fmin(fmax()) and not clamp: a NaN count must not reach the conversion.
         float n_f = ceil(fmax(len * voxels_per_t, mu * len));
-        uint n = (uint)fmin(fmax(n_f, 1.0f), (float)MEDIUM_MAX_STEPS);
+        uint n = (uint)fmin(fmax(n_f, 1.0f), (float)MEDIUM_MARCH_MAX_CELL_STEPS);
         *steps += n;
-        if (*steps > MEDIUM_MAX_STEPS) return INFINITY;
         float h = len / (float)n, cell = 0.0f;
         for (uint i = 0; i < n; ++i) cell += medium_grid_density(density, m, g->o + (ca + ((float)i + offset) * h) * g->d);
         sum += cell * h;
@@ -420,8 +425,9 @@ static inline float3 medium_transmittance_series(__global const float* density, 
     float3 s = m->sigma_a.xyz + m->sigma_s.xyz;
     uint steps = 0;
     float c = medium_grid_depth_marched(density, m, &g, t0, t1, rng_next(r), &steps);
-    if (!(c < INFINITY)) return (float3)(0.0f);  // out of steps: bounded time over an unbiased answer
-    if (!(c > 0.0f)) return (float3)(1.0f);      // no density on the way: nothing to correct
+    // Only where no non-empty cell was crossed is the depth known to be 0. A pivot of 0 elsewhere
+    // may have missed density between its samples: the corrections still see it.
+    if (steps == 0u) return (float3)(1.0f);
     float3 T = exp(-s * c);
     float q = max_component(T);
     if (q < MEDIUM_RATIO_RR_THRESHOLD) {
@@ -435,8 +441,10 @@ static inline float3 medium_transmittance_series(__global const float* density, 
             if (!(rng_next(r) < keep)) break;
             term /= keep;
         }
+        // Bounded time over an unbiased answer: a series still growing after MEDIUM_MAX_STEPS
+        // lookups (terms s (c - X) far above 1) ends with the terms it has.
+        if (steps > MEDIUM_MAX_STEPS) break;
         float x = medium_grid_depth_marched(density, m, &g, t0, t1, rng_next(r), &steps);
-        if (!(x < INFINITY)) return (float3)(0.0f);
         term *= s * ((c - x) / (float)k);
         sum += term;
     }

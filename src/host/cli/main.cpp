@@ -421,7 +421,7 @@ int main(int argc, char** argv) {
                        "equiangular) or ratio (ratio tracking, the default of delta, as pbrt-v4 and Mitsuba 3)")
         ->check(CLI::IsMember({"ratio", "series"}));
     render->add_option("--sampler", r.sampler,
-                       "independent or sobol (padded Owen-scrambled Sobol: every power-of-two run of a pixel's "
+                       "independent or sobol (padded Owen-scrambled Sobol: every aligned power-of-two run of a pixel's "
                        "samples stratified in each pair of dimensions). Default: the scene's Sampler, where "
                        "\"independent\" is independent and every other type (pbrt-v4's default zsobol too) is sobol")
         ->check(CLI::IsMember({"independent", "sobol"}));
