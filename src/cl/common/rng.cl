@@ -25,7 +25,10 @@
 
 typedef struct {
     uint pixel, sample, seed, dim;
-    uint sampler;  // SAMPLER_*
+    uint sampler;     // SAMPLER_*
+    uint sobol_dims;  // SAMPLER_SOBOL: dimensions from here on are drawn independently
+    uint cached_pair; // the pair last computed (~0u: none) and its two values, so that two 1D
+    uint2 cached;     // draws of one pair compute it once
 } Rng;
 
 // pcg4d, Jarzynski & Olano 2020, "Hash Functions for GPU Rendering" (JCGT 9(3)).
@@ -42,6 +45,9 @@ static inline Rng rng_make_sampler(uint pixel, uint sample, uint seed, uint samp
     Rng r;
     r.pixel = pixel; r.sample = sample; r.seed = seed; r.dim = 0u;
     r.sampler = sampler;
+    r.sobol_dims = ~0u;
+    r.cached_pair = ~0u;
+    r.cached = (uint2)(0u);
     return r;
 }
 
@@ -102,12 +108,17 @@ static inline uint2 rng_sobol_pair(const Rng* r, uint pair) {
 // A 32-bit fraction as a float in [0, 1): the top 24 bits, exact in float and never 1.
 static inline float rng_to_float(uint bits) { return (float)(bits >> 8) * 0x1.0p-24f; }
 
+static inline bool rng_is_sobol(const Rng* r, uint d) { return r->sampler == SAMPLER_SOBOL && d < r->sobol_dims; }
+
 static inline float rng_next(Rng* r) {
     uint d = r->dim;
     r->dim += 1u;
-    if (r->sampler == SAMPLER_SOBOL) {
-        uint2 v = rng_sobol_pair(r, d >> 1);
-        return rng_to_float((d & 1u) ? v.y : v.x);
+    if (rng_is_sobol(r, d)) {
+        if (r->cached_pair != d >> 1) {
+            r->cached_pair = d >> 1;
+            r->cached = rng_sobol_pair(r, d >> 1);
+        }
+        return rng_to_float((d & 1u) ? r->cached.y : r->cached.x);
     }
     uint4 h = rng_pcg4d((uint4)(r->pixel, r->sample, d, r->seed));
     return rng_to_float(h.x);
@@ -116,7 +127,7 @@ static inline float rng_next(Rng* r) {
 // Two dimensions from one pair: the counter first moves to an even dimension (skipping one).
 static inline float2 rng_next2(Rng* r) {
     r->dim = (r->dim + 1u) & ~1u;
-    if (r->sampler == SAMPLER_SOBOL) {
+    if (rng_is_sobol(r, r->dim)) {
         uint2 v = rng_sobol_pair(r, r->dim >> 1);
         r->dim += 2u;
         return (float2)(rng_to_float(v.x), rng_to_float(v.y));

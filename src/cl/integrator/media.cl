@@ -62,7 +62,7 @@ typedef struct {
     float3 o, d;
     float a, b;
     uint medium;
-    float tau_major;  // the majorant's optical depth over [a, b] (MIS only; else 0)
+    float tau_major;  // the majorant's optical depth over [a, b], or -1 until a weight needs it
 } MediumSegment;
 
 #define MEDIA_EQ_MIN_ANGLE 0.5f  // radians
@@ -76,22 +76,27 @@ typedef struct {
 
 // Whether A takes part for this segment and light point (see the header). Outside MIS, A is the
 // only technique for point and triangle lights and must always take part.
-static inline bool media_eq_worthwhile(__global const RenderParams* p, const MediumSegment* seg, const EquiAngular* e) {
-    return p->media_sampling != MEDIA_SAMPLING_MIS || e->theta_d >= MEDIA_EQ_MIN_ANGLE ||
-           seg->tau_major < MEDIA_EQ_THIN_DEPTH;
+// The segment's majorant depth is walked the first time a decision needs it and kept in `seg`
+// (an environment-lit medium never needs it).
+static inline bool media_eq_worthwhile(const SceneView* sc, MediumSegment* seg, const EquiAngular* e) {
+    if (sc->params->media_sampling != MEDIA_SAMPLING_MIS || e->theta_d >= MEDIA_EQ_MIN_ANGLE) return true;
+    if (seg->tau_major < 0.0f) {
+        Medium m = sc->media[seg->medium];
+        seg->tau_major = medium_majorant_depth(sc->medium_density, &m, seg->o, seg->d, seg->a, seg->b);
+    }
+    return seg->tau_major < MEDIA_EQ_THIN_DEPTH;
 }
 
 // p_eq(t | y) of technique A on segment `seg` (0 where A does not take part).
-static inline float media_equiangular_pdf(__global const RenderParams* p, const MediumSegment* seg, float3 y,
-                                          float t) {
+static inline float media_equiangular_pdf(const SceneView* sc, MediumSegment* seg, float3 y, float t) {
     EquiAngular e;
-    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e) || !media_eq_worthwhile(p, seg, &e)) return 0.0f;
+    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e) || !media_eq_worthwhile(sc, seg, &e)) return 0.0f;
     return equiangular_pdf(&e, t);
 }
 
 // Technique A on the segment: the light scattered toward -d, to be multiplied by the path
 // throughput at o. Draws four bounce dimensions from `rng` whatever happens.
-static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m, const MediumSegment* seg, Rng* rng,
+static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m, MediumSegment* seg, Rng* rng,
                                            Rng* camera_rng, Rng* shadow_rng, uint* rays) {
     const LightSet* lset = &sc->lights;
     float u_select = rng_next(rng);
@@ -105,7 +110,7 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     float3 y = point ? l->position.xyz : light_triangle_point(l, u_point);
 
     EquiAngular e;
-    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e) || !media_eq_worthwhile(sc->params, seg, &e))
+    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e) || !media_eq_worthwhile(sc, seg, &e))
         return (float3)(0.0f);
     float pdf_t;
     float t = equiangular_sample(&e, u_t, &pdf_t);
@@ -137,8 +142,8 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     float w = media_power3(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, tech.dist ? p_dist * light_pdf : 0.0f,
                            (tech.phase && !point) ? p_dist * f : 0.0f);
     if (!(w > 0.0f)) return (float3)(0.0f);
-    float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, camera_rng);
-    float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, shadow_rng, rays);
+    float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, true, camera_rng);
+    float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, true, shadow_rng, rays);
     return T_camera * T_light * sigma_s * radiance_over * (f * w / pdf_t);
 }
 
@@ -152,7 +157,7 @@ static inline float media_distance_pdf_for(const SceneView* sc, const MediumSegm
 
 // Technique B at a real collision t on `seg`: the light scattered toward -d, per unit of the
 // collision's throughput.
-static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, const MediumSegment* seg, float t,
+static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, MediumSegment* seg, float t,
                                          float u_select, float4 u_light, Rng* shadow_rng, uint* rays) {
     const LightSet* lset = &sc->lights;
     if (lset->count == 0u) return (float3)(0.0f);
@@ -164,21 +169,21 @@ static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, c
     if (!light_sample(lset, l, x, u_light, &ls) || !(max_component(ls.radiance) > 0.0f)) return (float3)(0.0f);
     float f = phase_eval(-seg->d, ls.wi, m->g);
     float light_pdf = l->select_pdf * ls.pdf;
-    float p_eq = tech.eq ? media_equiangular_pdf(sc->params, seg, x + ls.wi * ls.distance, t) : 0.0f;
+    float p_eq = tech.eq ? media_equiangular_pdf(sc, seg, x + ls.wi * ls.distance, t) : 0.0f;
     float p_dist = media_distance_pdf_for(sc, seg, t, p_eq > 0.0f);
     float w = media_power3(p_dist * light_pdf, MEDIA_EQ_WEIGHT * p_eq * light_pdf, (tech.phase && !ls.is_delta) ? p_dist * f : 0.0f);
     if (!(w > 0.0f)) return (float3)(0.0f);
-    float3 T = scene_transmittance(sc, x, ls.wi, ls.distance, seg->medium, shadow_rng, rays);
+    float3 T = scene_transmittance(sc, x, ls.wi, ls.distance, seg->medium, false, shadow_rng, rays);
     return T * ls.radiance * (f * w / light_pdf);
 }
 
 // Technique C's weight for light `l` hit at y (light_pdf: its solid-angle pdf from the collision,
 // selection included) by the phase-sampled direction (pdf phase_pdf) from collision t on seg.
-static inline float media_phase_hit_weight(const SceneView* sc, __global const Light* l, const MediumSegment* seg,
+static inline float media_phase_hit_weight(const SceneView* sc, __global const Light* l, MediumSegment* seg,
                                            float t, float phase_pdf, float light_pdf, float3 y) {
     MediaTechniques tech = media_techniques(sc->params, l->type);
     if (!tech.phase) return 0.0f;
-    float p_eq = tech.eq ? media_equiangular_pdf(sc->params, seg, y, t) : 0.0f;
+    float p_eq = tech.eq ? media_equiangular_pdf(sc, seg, y, t) : 0.0f;
     float p_dist = media_distance_pdf_for(sc, seg, t, p_eq > 0.0f);
     return media_power3(p_dist * phase_pdf, tech.dist ? p_dist * light_pdf : 0.0f, MEDIA_EQ_WEIGHT * p_eq * light_pdf);
 }

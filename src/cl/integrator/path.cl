@@ -76,9 +76,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
             seg.medium = medium;
             rng->dim = RNG_CAMERA_DIMS + vertex * RNG_DIMS_PER_BOUNCE + 11u;  // past the vertex's own
             if (medium_clip(&med, ray.o, ray.d, t_hit, &seg.a, &seg.b)) {
-                seg.tau_major = prm->media_sampling == MEDIA_SAMPLING_MIS
-                                    ? medium_majorant_depth(sc->medium_density, &med, ray.o, ray.d, seg.a, seg.b)
-                                    : 0.0f;
+                seg.tau_major = -1.0f;  // walked when a weight needs it (media_eq_worthwhile)
                 if (depth < prm->max_depth && prm->media_sampling != MEDIA_SAMPLING_DELTA) {
                     Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
                     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
@@ -216,7 +214,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                                              ? medium_toward(sc->tri_medium[h.prim], medium, ls.wi, ng_outside)
                                              : MEDIUM_NONE;
                     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_SHADOW);
-                    float3 T = scene_transmittance(sc, o, shadow_dir, shadow_dist, shadow_medium, &shadow_rng, rays);
+                    float3 T = scene_transmittance(sc, o, shadow_dir, shadow_dist, shadow_medium, false, &shadow_rng, rays);
                     if (!all_zero3(T)) {  // signed estimates (TRANSMITTANCE_SERIES) count too
                         float pdf = light->select_pdf * ls.pdf;
                         float w = (ls.is_delta || prm->mis_mode == MIS_LIGHT_ONLY) ? 1.0f : power_heuristic(pdf, bsdf_pdf);

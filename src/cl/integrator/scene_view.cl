@@ -85,13 +85,15 @@ static inline bool scene_occluded(const SceneView* sc, float3 o, float3 d, float
 }
 
 // The transmittance of medium m over [ta, tb] of the ray as the render's technique estimates it:
-// the biased ray marcher of MEDIA_SAMPLING_MARCH, else params->transmittance's unbiased one.
+// the biased ray marcher of MEDIA_SAMPLING_MARCH, else params->transmittance's unbiased one
+// (`equiangular`: for equi-angular sampling's segments, which TRANSMITTANCE_MIXED marches).
 // Unbiased estimates may be slightly negative: callers test for zero, not for positive.
 static inline float3 scene_medium_transmittance(const SceneView* sc, const Medium* m, float3 o, float3 d, float ta,
-                                                float tb, Rng* r) {
-    if (sc->params->media_sampling == MEDIA_SAMPLING_MARCH)
-        return medium_transmittance_marched(sc->medium_density, m, o, d, ta, tb, sc->params->march_step, r);
-    if (sc->params->transmittance == TRANSMITTANCE_SERIES)
+                                                float tb, bool equiangular, Rng* r) {
+    __global const RenderParams* p = sc->params;
+    if (p->media_sampling == MEDIA_SAMPLING_MARCH)
+        return medium_transmittance_marched(sc->medium_density, m, o, d, ta, tb, p->march_step, r);
+    if (p->transmittance == TRANSMITTANCE_SERIES || (p->transmittance == TRANSMITTANCE_MIXED && equiangular))
         return medium_transmittance_series(sc->medium_density, m, o, d, ta, tb, r);
     return medium_transmittance(sc->medium_density, m, o, d, ta, tb, r);
 }
@@ -99,8 +101,8 @@ static inline float3 scene_medium_transmittance(const SceneView* sc, const Mediu
 // What reaches o from dist along d, per channel: 0 when something opaque is in the way, else the
 // transmittance of the media the ray crosses, starting in `medium` and changing at every
 // interface it passes. A scene without media takes scene_occluded's any-hit route.
-static inline float3 scene_transmittance(const SceneView* sc, float3 o, float3 d, float dist, uint medium, Rng* r,
-                                         uint* rays) {
+static inline float3 scene_transmittance(const SceneView* sc, float3 o, float3 d, float dist, uint medium,
+                                         bool equiangular, Rng* r, uint* rays) {
     if (sc->params->medium_count == 0u) return scene_occluded(sc, o, d, dist, rays) ? (float3)(0.0f) : (float3)(1.0f);
     float tmax = isfinite(dist) ? dist * (1.0f - 1e-4f) : INFINITY;
     float3 T = (float3)(1.0f);
@@ -111,7 +113,7 @@ static inline float3 scene_transmittance(const SceneView* sc, float3 o, float3 d
         float t_end = h.prim == ~0u ? tmax : h.t;
         if (medium != MEDIUM_NONE) {
             Medium m = sc->media[medium];
-            T *= scene_medium_transmittance(sc, &m, o, d, tmin, t_end, r);
+            T *= scene_medium_transmittance(sc, &m, o, d, tmin, t_end, equiangular, r);
             if (all_zero3(T)) return (float3)(0.0f);
         }
         if (h.prim == ~0u) return T;

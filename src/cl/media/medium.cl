@@ -21,9 +21,8 @@
 #define MEDIUM_MAX_STEPS (1u << 17)
 // Ratio tracking plays Russian roulette once its estimate falls below this.
 #define MEDIUM_RATIO_RR_THRESHOLD 0.1f
-// Midpoint steps of the MIS weights' deterministic optical depth, in voxels, and their cap.
+// Midpoint steps of the MIS weights' deterministic optical depth, in voxels.
 #define MEDIUM_PDF_STEP_VOXELS 0.5f
-#define MEDIUM_PDF_MAX_STEPS 1024u
 
 static inline float mean3(float3 v) { return (v.x + v.y + v.z) * (1.0f / 3.0f); }
 
@@ -34,6 +33,10 @@ static inline float mean3(float3 v) { return (v.x + v.y + v.z) * (1.0f / 3.0f); 
 // came out correlated (a cloud's shadow rays biased by 0.4-1%, 7-11 standard errors, in
 // Media.PaddedAndCroppedGridsRenderTheSame; gone with hashed seeds).
 #define MEDIUM_STREAMS 4u
+// Under Sobol a stream's first draws are stratified (delta tracking's first step and its
+// decision, a march's pivot offset and first correction), the rest independent: beyond them the
+// draws mean different things from sample to sample and stratification buys little for its cost.
+#define MEDIUM_STREAM_SOBOL_DIMS 4u
 #define MEDIUM_STREAM_TRACK 0u      // distance sampling along the path's ray
 #define MEDIUM_STREAM_CAMERA_T 1u   // transmittance to an equi-angular point on that ray
 #define MEDIUM_STREAM_EQ_SHADOW 2u  // the shadow ray from the equi-angular point
@@ -42,6 +45,8 @@ static inline Rng rng_medium_stream(const Rng* r, uint vertex, uint stream) {
     Rng s = *r;
     s.seed = rng_pcg4d((uint4)(r->seed, vertex, stream, 0x9e3779b9u)).x;
     s.dim = 0u;
+    s.sobol_dims = MEDIUM_STREAM_SOBOL_DIMS;
+    s.cached_pair = ~0u;
     return s;
 }
 
@@ -346,8 +351,8 @@ static inline float3 medium_transmittance(__global const float* density, const M
 }
 
 // The integral of the density over [t0, t1] of grid ray g by a fixed-step sum: steps of about
-// step_voxels grid units (at most max_steps), each sampled at `offset` (0..1) into its step. The
-// ray marcher jitters the offset; the MIS weights' pdf takes the midpoint.
+// step_voxels grid units (at most max_steps), each sampled at `offset` (0..1) into its step: the
+// biased ray marcher's (MEDIA_SAMPLING_MARCH), which jitters the offset once per ray.
 static inline float medium_grid_depth_sum(__global const float* density, const Medium* m, const GridRay* g, float t0,
                                           float t1, float step_voxels, uint max_steps, float offset) {
     float span = (t1 - t0) * length(g->d);
@@ -379,13 +384,13 @@ static inline float3 medium_transmittance_marched(__global const float* density,
 #define MEDIUM_MARCH_MAX_CELL_STEPS 64u
 
 // The integral of the unit density over [t0, t1] of grid ray g, marched through the majorant
-// cells (empty ones skipped: their density is 0): in each cell steps of at most one voxel and of
-// at most unit majorant optical depth (at most MEDIUM_MARCH_MAX_CELL_STEPS), every step sampled
+// cells (empty ones skipped: their density is 0): in each cell steps of at most step_voxels and
+// of at most unit majorant optical depth (at most MEDIUM_MARCH_MAX_CELL_STEPS), every step sampled
 // at `offset` (0..1) into it. Unbiased for a uniform offset (systematic sampling), and accurate
 // wherever the density is smooth at the voxel scale. *steps counts the density lookups (0: the
 // ray crossed no non-empty cell, so the integral is exactly 0).
 static inline float medium_grid_depth_marched(__global const float* density, const Medium* m, const GridRay* g,
-                                              float t0, float t1, float offset, uint* steps) {
+                                              float t0, float t1, float step_voxels, float offset, uint* steps) {
     MajorantWalk walk = majorant_walk_start(m, g, t0, t1);
     float voxels_per_t = length(g->d);
     float ca, cb, mu, sum = 0.0f;
@@ -393,7 +398,7 @@ static inline float medium_grid_depth_marched(__global const float* density, con
         if (!(mu > 0.0f) || !(cb > ca)) continue;  // empty cell
         float len = cb - ca;
         // fmin(fmax()) and not clamp: a NaN count must not reach the conversion.
-        float n_f = ceil(fmax(len * voxels_per_t, mu * len));
+        float n_f = ceil(fmax(len * voxels_per_t / step_voxels, mu * len));
         uint n = (uint)fmin(fmax(n_f, 1.0f), (float)MEDIUM_MARCH_MAX_CELL_STEPS);
         *steps += n;
         float h = len / (float)n, cell = 0.0f;
@@ -424,7 +429,7 @@ static inline float3 medium_transmittance_series(__global const float* density, 
     GridRay g = medium_grid_ray(m, o, d);
     float3 s = m->sigma_a.xyz + m->sigma_s.xyz;
     uint steps = 0;
-    float c = medium_grid_depth_marched(density, m, &g, t0, t1, rng_next(r), &steps);
+    float c = medium_grid_depth_marched(density, m, &g, t0, t1, 1.0f, rng_next(r), &steps);
     // Only where no non-empty cell was crossed is the depth known to be 0. A pivot of 0 elsewhere
     // may have missed density between its samples: the corrections still see it.
     if (steps == 0u) return (float3)(1.0f);
@@ -444,7 +449,7 @@ static inline float3 medium_transmittance_series(__global const float* density, 
         // Bounded time over an unbiased answer: a series still growing after MEDIUM_MAX_STEPS
         // lookups (terms s (c - X) far above 1) ends with the terms it has.
         if (steps > MEDIUM_MAX_STEPS) break;
-        float x = medium_grid_depth_marched(density, m, &g, t0, t1, rng_next(r), &steps);
+        float x = medium_grid_depth_marched(density, m, &g, t0, t1, 1.0f, rng_next(r), &steps);
         term *= s * ((c - x) / (float)k);
         sum += term;
     }
@@ -454,8 +459,9 @@ static inline float3 medium_transmittance_series(__global const float* density, 
 // The density with which delta tracking (medium_sample_distance) puts a real collision at t on
 // [0, tmax] (sub-normalised: what passes carries the rest), in the grey medium of mean
 // coefficients: mean(sigma_t)(t) exp(-int_0^t mean(sigma_t)). Exact for a homogeneous medium;
-// for a grid the optical depth is a deterministic midpoint sum (steps of MEDIUM_PDF_STEP_VOXELS),
-// so the MIS weights that use it still sum to one at every point.
+// for a grid the optical depth is a deterministic midpoint sum (steps of MEDIUM_PDF_STEP_VOXELS
+// through the non-empty majorant cells), so the MIS weights that use it still sum to one at every
+// point.
 static inline float medium_distance_pdf(__global const float* density, const Medium* m, float3 o, float3 d, float t) {
     if (m->type != MEDIUM_GRID) {
         float3 st = m->sigma_a.xyz + m->sigma_s.xyz;
@@ -467,7 +473,8 @@ static inline float medium_distance_pdf(__global const float* density, const Med
     if (!medium_clip(m, o, d, t, &t0, &t1) || t1 < t) return 0.0f;
     GridRay g = medium_grid_ray(m, o, d);
     float st_unit = mean3(m->sigma_a.xyz + m->sigma_s.xyz);
-    float depth = medium_grid_depth_sum(density, m, &g, t0, t1, MEDIUM_PDF_STEP_VOXELS, MEDIUM_PDF_MAX_STEPS, 0.5f);
+    uint steps = 0;
+    float depth = medium_grid_depth_marched(density, m, &g, t0, t1, MEDIUM_PDF_STEP_VOXELS, 0.5f, &steps);
     float at_t = medium_grid_density(density, m, g.o + t * g.d);
     return st_unit * at_t * exp(-st_unit * depth);
 }

@@ -113,7 +113,8 @@ uint32_t mediaSamplingFor(const RenderArgs& a) {
 // TRANSMITTANCE_* of the render: --transmittance, else the media technique's.
 uint32_t transmittanceFor(const RenderArgs& a) {
     if (a.transmittance.empty()) return kettle::transmittanceFor(mediaSamplingFor(a));
-    return a.transmittance == "ratio" ? TRANSMITTANCE_RATIO : TRANSMITTANCE_SERIES;
+    return a.transmittance == "ratio" ? TRANSMITTANCE_RATIO : a.transmittance == "series" ? TRANSMITTANCE_SERIES
+                                                                                         : TRANSMITTANCE_MIXED;
 }
 
 // The options that change what a sample estimates, as they take effect: parts and checkpoints
@@ -417,9 +418,11 @@ int main(int argc, char** argv) {
                        "rule is 2): for efficiency experiments")
         ->check(CLI::Range(1, 1 << 16));
     render->add_option("--transmittance", r.transmittance,
-                       "Transmittance through density grids: series (unbiased ray march, the default of mis and "
-                       "equiangular) or ratio (ratio tracking, the default of delta, as pbrt-v4 and Mitsuba 3)")
-        ->check(CLI::IsMember({"ratio", "series"}));
+                       "Transmittance through density grids: mixed (the default of mis and equiangular: an unbiased ray "
+                       "march on equi-angular sampling's segments, ratio tracking on the other shadow rays), series "
+                       "(the march everywhere) or ratio (ratio tracking everywhere, the default of delta, as pbrt-v4 "
+                       "and Mitsuba 3)")
+        ->check(CLI::IsMember({"ratio", "series", "mixed"}));
     render->add_option("--sampler", r.sampler,
                        "independent or sobol (padded Owen-scrambled Sobol: every aligned power-of-two run of a pixel's "
                        "samples stratified in each pair of dimensions). Default: the scene's Sampler, where "

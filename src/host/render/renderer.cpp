@@ -126,11 +126,11 @@ uint32_t samplerOf(const SceneSampler& sampler) {
 const char* samplerName(uint32_t sampler) { return sampler == SAMPLER_INDEPENDENT ? "independent" : "sobol"; }
 
 uint32_t transmittanceFor(uint32_t mediaSampling) {
-    return mediaSampling == MEDIA_SAMPLING_DELTA ? TRANSMITTANCE_RATIO : TRANSMITTANCE_SERIES;
+    return mediaSampling == MEDIA_SAMPLING_DELTA ? TRANSMITTANCE_RATIO : TRANSMITTANCE_MIXED;
 }
 
 const char* transmittanceName(uint32_t transmittance) {
-    return transmittance == TRANSMITTANCE_RATIO ? "ratio" : "series";
+    return transmittance == TRANSMITTANCE_RATIO ? "ratio" : transmittance == TRANSMITTANCE_SERIES ? "series" : "mixed";
 }
 
 dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays) {

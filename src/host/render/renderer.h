@@ -130,7 +130,8 @@ uint32_t samplerOf(const SceneSampler& sampler);
 const char* samplerName(uint32_t sampler);
 
 // TRANSMITTANCE_* a media technique uses by default: ratio tracking for delta tracking (the
-// baseline, as pbrt-v4 and Mitsuba 3), the unbiased ray march for the others.
+// baseline, as pbrt-v4 and Mitsuba 3), for the others the unbiased ray march on equi-angular's
+// segments and ratio tracking on the other shadow rays (mixed).
 uint32_t transmittanceFor(uint32_t mediaSampling);
 const char* transmittanceName(uint32_t transmittance);
 
