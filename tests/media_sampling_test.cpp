@@ -595,7 +595,8 @@ TEST(MediaSampling, DeltaTrackingChromaticWeights) {
 // medium_distance_pdf matches the exact collision density sigma_t rho(t) exp(-sigma_t tau(t)) within
 // the deterministic quadrature error of its midpoint optical depth (at most twice what the same
 // midpoint rule gives in double on the host, plus 1e-4 relative; and below 5% everywhere), and is 0
-// outside the box (fails today past the box exit: see the KERNEL BUG note below).
+// outside the box (past the box's exit too, where the trilinear density of a uniformgrid has not
+// yet reached 0 but delta tracking never collides).
 TEST(MediaSampling, DeltaTrackingGridMatchesExactDepth) {
     ocl::Context& ctx = test::deviceContext();
     const uint32_t N = 1000000;
@@ -652,13 +653,8 @@ TEST(MediaSampling, DeltaTrackingGridMatchesExactDepth) {
         double t = ts[i];
         double rho = ray.density(t), exact = st * rho * std::exp(-st * ray.depth(t));
         if (t < ray.t0 || t > ray.t1) {
-            // KERNEL BUG (reported, not fixed here): past the box's exit medium_distance_pdf
-            // returns sigma_t rho(t) exp(-tau), rho the trilinear density there, which is
-            // nonzero up to one half voxel beyond a uniformgrid box (samples reach n - 1, the
-            // box ends at n - 0.5, rho reaches 0 at n); delta tracking never collides there
-            // (medium_clip), so the density is 0. Should pass once the pdf returns 0 for
-            // t > t1 of medium_clip. The integrator queries only t inside the clip, so renders
-            // are not affected today.
+            // The trilinear density is nonzero up to half a voxel beyond a uniformgrid box
+            // (samples reach n - 1, the box ends at n - 0.5), but tracking never collides there.
             if (pdf[i] != 0.0f) {
                 ++nonzeroOutside;
                 worstOutside = std::max(worstOutside, pdf[i]);
@@ -666,7 +662,8 @@ TEST(MediaSampling, DeltaTrackingGridMatchesExactDepth) {
             }
             continue;
         }
-        // The host's double midpoint sum with the kernel's step rule (MEDIUM_PDF_STEP_VOXELS 0.5).
+        // The host's double midpoint sum with the kernel's step rule (MEDIUM_PDF_STEP_VOXELS 0.5;
+        // this grid has no majorant cells, so the kernel's march is one cell with that rule).
         double t1 = std::min(t, ray.t1);
         int n = std::max(1, (int)std::ceil((t1 - ray.t0) * perVoxel / 0.5));
         double hstep = (t1 - ray.t0) / n, tauMid = 0;
@@ -808,7 +805,8 @@ TEST(MediaSampling, UnbiasedMarchMatchesExactTransmittance) {
 // Where the march's samples can miss the density: an 8^3 grid, empty for x <= 3 and 1 from x = 4
 // on (the trilinear density rises from 0 to 1 over [3, 4]), majorant cells of 4 voxels, identity
 // transform. The ray along x at y = z = 3.5 over [-0.5, 3.5] (one cell) meets density only on
-// (3, 3.5], D = 1/8; the march's four 1-voxel steps miss it for half their offsets. The mean
+// (3, 3.5], D = 1/8; the march's six steps of 2/3 voxel (majorant depth 5.2 over the cell) miss
+// it for a quarter of their offsets. The mean
 // must still be exp(-sigma_t D) within 4 SE (a pivot of 0 read as "no density" was 3-4% too
 // bright); and a segment with no density on the way is exactly 1.
 TEST(MediaSampling, UnbiasedMarchWhereItsSamplesMissTheDensity) {
@@ -850,6 +848,29 @@ TEST(MediaSampling, UnbiasedMarchWhereItsSamplesMissTheDensity) {
     // x in [-0.5, 2.9]: a non-empty cell, but no density on the way: exactly 1.
     std::vector<dev::float4> E = transmittance(ctx, h, o, d, 0.0f, 3.4f, 32u, 4096, "test_medium_transmittance_series");
     for (const dev::float4& t : E) ASSERT_EQ(t.x, 1.0f);
+
+    // The MIS distance pdf through the majorant cells against the exact collision density
+    // mean(sigma_t) rho(x) exp(-mean(sigma_t) D(x)) along the same ray (rho = 0, x - 3, 1, 8 - x
+    // on x < 3, [3, 4], [4, 7], [7, 7.5]): 0 where rho is, else within 5%. The midpoint sum of a
+    // piecewise linear density errs only in steps holding a kink, by at most h^2 / 8 per unit
+    // change of slope (h <= 1/2 voxel): 0.03 in D per kink, 3% of the pdf for mean sigma_t 0.9.
+    const double stMean = (1.0 + 1.3 + 0.4) / 3.0;
+    auto rhoAt = [](double x) { return x <= 3 ? 0.0 : x <= 4 ? x - 3 : x <= 7 ? 1.0 : 8 - x; };
+    auto depthTo = [](double x) {
+        return x <= 3 ? 0.0 : x <= 4 ? 0.5 * (x - 3) * (x - 3) : x <= 7 ? 0.5 + (x - 4) : 3.5 + (x - 7) - 0.5 * (x - 7) * (x - 7);
+    };
+    std::vector<float> ts;
+    for (int i = 0; i <= 70; ++i) ts.push_back(0.05f + 0.11f * i);  // x from -0.45 to 7.25
+    std::vector<float> pdf = distancePdf(ctx, h, o, d, ts);
+    double worst = 0;
+    for (size_t i = 0; i < ts.size(); ++i) {
+        double x = -0.5 + ts[i], rho = rhoAt(x);
+        double exact = stMean * rho * std::exp(-stMean * depthTo(x));
+        if (rho == 0.0) EXPECT_EQ(pdf[i], 0.0f) << "x " << x;
+        else EXPECT_NEAR(pdf[i], exact, 0.05 * exact) << "x " << x;
+        if (rho > 0.0) worst = std::max(worst, std::abs(pdf[i] / exact - 1.0));
+    }
+    std::printf("[ info ] distance pdf through majorant cells: worst relative error %.2e\n", worst);
 }
 
 }  // namespace

@@ -415,8 +415,9 @@ TEST(Media, WhiteFurnaceInGridMediumIsOne) {
 // interface sphere, a diffuse floor in the fog; a point light, a one-sided triangle light and a
 // constant sky, all outside the fog (lights inside a scattering medium make the collision
 // estimator heavy-tailed, and then standard errors mislead); multiple scattering (maxdepth 6).
-// There is no exact answer; delta, equiangular and mis must agree per channel within 4.5
-// standard errors of the difference of their image means (9 comparisons), so equi-angular
+// There is no exact answer; delta, equiangular and mis, and mis with the march and with ratio
+// tracking on every transmittance, must agree per channel within 4.5 standard errors of the
+// difference of their image means (30 comparisons), so equi-angular
 // sampling after collisions, the weights across dielectric boundaries and the media on each side
 // are all held against delta tracking, which shares none of technique A's code.
 TEST(Media, TechniquesAgreeOnNestedColouredMediaWithEveryLight) {
@@ -465,15 +466,24 @@ AttributeEnd
 )";
     Scene s = parseSceneString(scene, "everything.pbrt");
     std::vector<Image> imgs;
+    std::vector<std::string> names;
     uint32_t seed = 1000;
-    for (uint32_t t : kTechniques) imgs.push_back(render(s, 1024, seed++, MIS_BOTH, t));
-    for (int i = 0; i < 3; ++i)
-        for (int j = i + 1; j < 3; ++j)
+    for (uint32_t t : kTechniques) {
+        imgs.push_back(render(s, 1024, seed++, MIS_BOTH, t));
+        names.push_back(techniqueName(t));
+    }
+    // mis with each transmittance estimator everywhere (the default mixes them).
+    for (int tr : {(int)TRANSMITTANCE_SERIES, (int)TRANSMITTANCE_RATIO}) {
+        imgs.push_back(render(s, 1024, seed++, MIS_BOTH, MEDIA_SAMPLING_MIS, tr));
+        names.push_back(tr == (int)TRANSMITTANCE_SERIES ? "mis, series" : "mis, ratio");
+    }
+    for (size_t i = 0; i < imgs.size(); ++i)
+        for (size_t j = i + 1; j < imgs.size(); ++j)
             for (int c = 0; c < 3; ++c) {
                 Estimate a = imageMean(imgs[i], c), b = imageMean(imgs[j], c);
                 double z = std::abs(a.mean - b.mean) / std::hypot(a.se, b.se);
-                EXPECT_LT(z, 4.5) << techniqueName(kTechniques[i]) << " " << a.mean << " +- " << a.se << " vs "
-                                  << techniqueName(kTechniques[j]) << " " << b.mean << " +- " << b.se << ", channel " << c;
+                EXPECT_LT(z, 4.5) << names[i] << " " << a.mean << " +- " << a.se << " vs " << names[j] << " " << b.mean
+                                  << " +- " << b.se << ", channel " << c;
                 EXPECT_LT(a.se, 0.01 * a.mean);  // resolves a 4.5% difference
             }
 }

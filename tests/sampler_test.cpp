@@ -156,5 +156,26 @@ TEST(Sampler, Next2TakesTheNextWholePair) {
     }
 }
 
+// Dimensions drawn out of order (the render sets the dimension counter directly) equal those
+// drawn in order: the pair cache never serves a stale pair. An Rng whose Sobol dimensions end at
+// 4 draws dimensions 2 and 3 from Sobol and 4 and 5 independently.
+TEST(Sampler, OutOfOrderDrawsAndTheSobolLimit) {
+    ocl::Context& ctx = test::deviceContext();
+    const uint32_t samples = 8, pixels = 4, n = samples * pixels;
+    ocl::Buffer out(ctx, (size_t)n * 8 * sizeof(float));
+    ctx.kernel(kProgram, "test_sampler_revisit").arg(0, 21u).arg(1, samples).arg(2, out).arg(3, n).run(n);
+    std::vector<float> got = out.readVector<float>((size_t)n * 8);
+    std::vector<float> sobol = samplerValues(SAMPLER_SOBOL, 21, 0, pixels, 0, samples, 6);
+    std::vector<float> indep = samplerValues(SAMPLER_INDEPENDENT, 21, 0, pixels, 0, samples, 6);
+    const int order[4] = {3, 0, 5, 2};
+    for (uint32_t i = 0; i < n; ++i) {
+        for (int k = 0; k < 4; ++k) EXPECT_EQ(got[8 * i + k], sobol[6 * i + order[k]]) << "dimension " << order[k];
+        EXPECT_EQ(got[8 * i + 4], sobol[6 * i + 2]);
+        EXPECT_EQ(got[8 * i + 5], sobol[6 * i + 3]);
+        EXPECT_EQ(got[8 * i + 6], indep[6 * i + 4]);
+        EXPECT_EQ(got[8 * i + 7], indep[6 * i + 5]);
+    }
+}
+
 }  // namespace
 }  // namespace kettle

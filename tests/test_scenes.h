@@ -57,13 +57,14 @@ inline void addLight(Scene& s, SceneLight::Type type, glm::vec3 emission, glm::v
 }
 
 inline Image render(const Scene& scene, int spp, uint32_t seed = 1, uint32_t misMode = MIS_BOTH,
-                    uint32_t mediaSampling = MEDIA_SAMPLING_MIS) {
+                    uint32_t mediaSampling = MEDIA_SAMPLING_MIS, int transmittance = -1) {
     Renderer r(test::deviceContext(), scene);
     RenderOptions o;
     o.spp = spp;
     o.seed = seed;
     o.misMode = misMode;
     o.mediaSampling = mediaSampling;
+    o.transmittance = transmittance;
     RenderStats stats;
     Image img = r.render(o, stats);
     EXPECT_EQ(stats.nonfinite, 0u);

@@ -253,13 +253,21 @@ def _v(t):
     return " ".join(f"{x:.9g}" for x in t)
 
 
-def kettle_text(scene, width, height, mesh_dir):
+# --samplers of bench/peers/peers.py: (kettle's Sampler, Mitsuba's sampler plugin) for each choice.
+# "stratified": each renderer's (0,2)-sequence sampler, kettle's padded Owen-scrambled Sobol and
+# Mitsuba 3's ldsampler (padded (0,2)-sequences too); "defaults": what each does unasked, pbrt-v4's
+# zsobol (kettle's Sobol) and Mitsuba's independent.
+SAMPLERS = {"independent": ("independent", "independent"), "stratified": ("zsobol", "ldsampler"),
+            "defaults": ("zsobol", "independent")}
+
+
+def kettle_text(scene, width, height, mesh_dir, samplers="independent"):
     paths = write_meshes(scene, mesh_dir)
     L = [f"# bench/peers: {scene['name']} ({scene['title']}). Written by bench/peers/peer_scenes.py.",
          f"LookAt {_v(scene['eye'])}   {_v(scene['look'])}   {_v(scene['up'])}",
          f'Camera "perspective" "float fov" [ {scene["fov"]:g} ]',
          f'Film "rgb" "integer xresolution" [ {width} ] "integer yresolution" [ {height} ]',
-         'Sampler "independent" "integer pixelsamples" [ 16 ]',
+         f'Sampler "{SAMPLERS[samplers][0]}" "integer pixelsamples" [ 16 ]',
          f'Integrator "path" "integer maxdepth" [ {scene["maxdepth"]} ]',
          'PixelFilter "box"', "", "WorldBegin"]
     for l in scene["lights"]:
@@ -290,9 +298,9 @@ def kettle_text(scene, width, height, mesh_dir):
     return "\n".join(L) + "\n"
 
 
-def write_kettle_scene(scene, width, height, path, mesh_dir):
+def write_kettle_scene(scene, width, height, path, mesh_dir, samplers="independent"):
     with open(path, "w") as f:
-        f.write(kettle_text(scene, width, height, mesh_dir))
+        f.write(kettle_text(scene, width, height, mesh_dir, samplers))
     return path
 
 
@@ -303,7 +311,7 @@ def triangles(scene, mesh_dir):
 _ENV_CACHE = {}
 
 
-def mitsuba_dict(scene, width, height, mesh_dir):
+def mitsuba_dict(scene, width, height, mesh_dir, samplers="independent"):
     """Mitsuba 3's version (call after mitsuba's variant is set). The image is mirrored left-right."""
     import mitsuba as mi
     import cases as gcases   # bench/glints-peer: the env map's orientation and texel replication
@@ -317,7 +325,7 @@ def mitsuba_dict(scene, width, height, mesh_dir):
             "to_world": T().look_at(origin=list(scene["eye"]), target=list(scene["look"]), up=list(scene["up"])),
             "film": {"type": "hdrfilm", "width": width, "height": height, "rfilter": {"type": "box"},
                      "pixel_format": "rgb", "component_format": "float32"},
-            "sampler": {"type": "independent", "sample_count": 1},
+            "sampler": {"type": SAMPLERS[samplers][1], "sample_count": 1},
         },
     }
     for i, l in enumerate(scene["lights"]):

@@ -55,13 +55,13 @@ def blocks(img, b=8):
 class Mitsuba:
     """One scene loaded once; render() -> (image in kettle's orientation, seconds less JIT, wall)."""
 
-    def __init__(self, scene, width, height, mesh_dir, chunk):
+    def __init__(self, scene, width, height, mesh_dir, chunk, samplers):
         self.mi = R.mitsuba()
         import drjit as dr
         self.dr = dr
         self.llvm = self.mi.variant().startswith("llvm")
         t0 = time.perf_counter()
-        self.scene = self.mi.load_dict(P.mitsuba_dict(scene, width, height, mesh_dir))
+        self.scene = self.mi.load_dict(P.mitsuba_dict(scene, width, height, mesh_dir, samplers))
         self.load_seconds = time.perf_counter() - t0
         self.chunk = chunk
         if self.llvm:
@@ -185,6 +185,9 @@ def main():
     ap.add_argument("--repeats", type=int, help="default 2")
     ap.add_argument("--kettle", default=os.environ.get("KETTLE", os.path.join(ROOT, "build", "kettle")))
     ap.add_argument("--chunk", type=int, default=64, help="Mitsuba spp per mi.render call")
+    ap.add_argument("--samplers", choices=sorted(P.SAMPLERS), default="independent",
+                    help="independent (both, the default), stratified (kettle's Sobol, Mitsuba's ldsampler) or "
+                         "defaults (what each does unasked: kettle's Sobol, Mitsuba's independent)")
     ap.add_argument("--name", help="output name (default peers or peers-quick)")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "peers"))
     ap.add_argument("--work", default=os.path.join(ROOT, "build", "peers"))
@@ -197,7 +200,8 @@ def main():
     ref_spp = args.ref_spp or (256 if q else 2048)
     ladder = [int(x) for x in (args.ladder or ("4,16" if q else "4,16,64")).split(",")]
     repeats = args.repeats or 2
-    name = args.name or ("peers-quick" if q else "peers")
+    name = args.name or (("peers-quick" if q else "peers") +
+                         ("" if args.samplers == "independent" else "-" + args.samplers))
     scenes = args.scenes.split(",")
     R.KETTLE = os.path.abspath(args.kettle)
     workdir = os.path.join(args.work, name)
@@ -216,7 +220,7 @@ def main():
                  "--allow-scalar to go on anyway")
     meta = {"name": name, "command": " ".join(["bench/peers/peers.py"] + sys.argv[1:]),
             "date": datetime.datetime.now().isoformat(timespec="seconds"), "width": W, "height": H,
-            "ref_spp": ref_spp, "ladder": ladder, "repeats": repeats, "kettle": R.KETTLE,
+            "ref_spp": ref_spp, "ladder": ladder, "repeats": repeats, "kettle": R.KETTLE, "samplers": args.samplers,
             "mitsuba": mi.__version__, "drjit": dr.__version__, "variant": mi.variant(),
             "drjit_threads": dr.thread_count() if hasattr(dr, "thread_count") else None,
             "load_start": os.getloadavg(), **device_info(R.KETTLE)}
@@ -227,9 +231,9 @@ def main():
     state = {}
     for sname in scenes:
         sc = P.SCENES[sname]
-        sfile = P.write_kettle_scene(sc, W, H, os.path.join(workdir, sname + ".pbrt"), mesh_dir)
+        sfile = P.write_kettle_scene(sc, W, H, os.path.join(workdir, sname + ".pbrt"), mesh_dir, args.samplers)
         tris = P.triangles(sc, mesh_dir)
-        m = Mitsuba(sc, W, H, mesh_dir, args.chunk)
+        m = Mitsuba(sc, W, H, mesh_dir, args.chunk, args.samplers)
         log(f"{sname}: {tris} triangles; Mitsuba load {m.load_seconds:.2f} s, warm-up {m.warmup_seconds:.2f} s")
         kr = (lambda f, o: (lambda spp, seed: kettle(f, spp, seed, o)))(sfile, os.path.join(workdir, f"{sname}-k.exr"))
         refk, fk, hk, tk = reference(sname, kr, ref_spp, workdir, f"{sname}-kettle")

@@ -13,8 +13,9 @@
 //   DELTA: B, C (pbrt-v4, Mitsuba 3);  EQUIANGULAR: A, C for point and triangle lights, B, C for
 //   the others (infinite and distant lights cannot be equi-angular sampled);  MIS: A, B, C;
 //   MARCH: as EQUIANGULAR, with ray-marched transmittances (biased; for charts of that bias).
-// Transmittances (A's camera segment, every shadow ray) come from params->transmittance: the
-// unbiased ray march of media/medium.cl for MIS and EQUIANGULAR, ratio tracking for DELTA.
+// Transmittances come from params->transmittance: by default (TRANSMITTANCE_MIXED, MIS and
+// EQUIANGULAR) the unbiased ray march of media/medium.cl on A's camera segment and shadow ray and
+// ratio tracking on every other shadow ray; ratio tracking everywhere for DELTA.
 // params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
 // (BSDF only), as on surfaces. In MIS, A takes part only where the segment subtends at least
 // MEDIA_EQ_MIN_ANGLE at the light point or is optically thin (majorant depth below

@@ -28,3 +28,21 @@ KETTLE_KERNEL void test_sampler_next2(uint sampler, uint seed, uint samples, __g
     out[4 * (size_t)i + 2] = b.y;
     out[4 * (size_t)i + 3] = c;
 }
+
+// The pair cache and the Sobol/independent boundary: out[i * 8 + k], k < 4: dimensions 3, 0, 5
+// and 2 drawn out of order (r.dim set directly); k >= 4: dimensions 2..5 of an Rng whose Sobol
+// dimensions end at 4 (a media stream's limit), so 2 and 3 are Sobol and 4 and 5 independent.
+KETTLE_KERNEL void test_sampler_revisit(uint seed, uint samples, __global float* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    Rng r = rng_make_sampler(i / samples, i % samples, seed, SAMPLER_SOBOL);
+    const uint order[4] = {3u, 0u, 5u, 2u};
+    for (uint k = 0; k < 4u; ++k) {
+        r.dim = order[k];
+        out[8 * (size_t)i + k] = rng_next(&r);
+    }
+    Rng s = rng_make_sampler(i / samples, i % samples, seed, SAMPLER_SOBOL);
+    s.sobol_dims = 4u;
+    s.dim = 2u;
+    for (uint k = 4; k < 8u; ++k) out[8 * (size_t)i + k] = rng_next(&s);
+}

@@ -18,6 +18,7 @@
 
 // Tentative collisions one tracking call takes at most: bounded time for optical depths up to
 // ~1e5 over the majorant; a walk that reaches it ends (delta: absorbed; ratio: transmittance 0).
+// Also the density lookups one unbiased march estimate takes before it stops its series.
 #define MEDIUM_MAX_STEPS (1u << 17)
 // Ratio tracking plays Russian roulette once its estimate falls below this.
 #define MEDIUM_RATIO_RR_THRESHOLD 0.1f
@@ -28,8 +29,8 @@ static inline float mean3(float3 v) { return (v.x + v.y + v.z) * (1.0f / 3.0f); 
 
 // Random-number streams of the media, apart from the bounce dimensions of common/rng.cl: each
 // path vertex has MEDIUM_STREAMS unbounded streams, each under a seed hashed from (seed, vertex,
-// stream), drawn by the path's sampler (Sobol: each stream's pairs stratified across a pixel's
-// samples). Not dimension offsets of the path's own stream: streams at dimensions 2^31 + k 2^18
+// stream), drawn by the path's sampler (Sobol: a stream's first MEDIUM_STREAM_SOBOL_DIMS draws
+// stratified across a pixel's samples, independent after). Not dimension offsets of the path's own stream: streams at dimensions 2^31 + k 2^18
 // came out correlated (a cloud's shadow rays biased by 0.4-1%, 7-11 standard errors, in
 // Media.PaddedAndCroppedGridsRenderTheSame; gone with hashed seeds).
 #define MEDIUM_STREAMS 4u
@@ -385,12 +386,13 @@ static inline float3 medium_transmittance_marched(__global const float* density,
 
 // The integral of the unit density over [t0, t1] of grid ray g, marched through the majorant
 // cells (empty ones skipped: their density is 0): in each cell steps of at most step_voxels and
-// of at most unit majorant optical depth (at most MEDIUM_MARCH_MAX_CELL_STEPS), every step sampled
-// at `offset` (0..1) into it. Unbiased for a uniform offset (systematic sampling), and accurate
+// of at most step_depth majorant optical depth, but at most MEDIUM_MARCH_MAX_CELL_STEPS of them
+// (which may override both), every step sampled at `offset` (0..1) into it. Unbiased for a uniform offset (systematic sampling), and accurate
 // wherever the density is smooth at the voxel scale. *steps counts the density lookups (0: the
 // ray crossed no non-empty cell, so the integral is exactly 0).
 static inline float medium_grid_depth_marched(__global const float* density, const Medium* m, const GridRay* g,
-                                              float t0, float t1, float step_voxels, float offset, uint* steps) {
+                                              float t0, float t1, float step_voxels, float step_depth, float offset,
+                                              uint* steps) {
     MajorantWalk walk = majorant_walk_start(m, g, t0, t1);
     float voxels_per_t = length(g->d);
     float ca, cb, mu, sum = 0.0f;
@@ -398,7 +400,7 @@ static inline float medium_grid_depth_marched(__global const float* density, con
         if (!(mu > 0.0f) || !(cb > ca)) continue;  // empty cell
         float len = cb - ca;
         // fmin(fmax()) and not clamp: a NaN count must not reach the conversion.
-        float n_f = ceil(fmax(len * voxels_per_t / step_voxels, mu * len));
+        float n_f = ceil(fmax(len * voxels_per_t / step_voxels, mu * len / step_depth));
         uint n = (uint)fmin(fmax(n_f, 1.0f), (float)MEDIUM_MARCH_MAX_CELL_STEPS);
         *steps += n;
         float h = len / (float)n, cell = 0.0f;
@@ -429,7 +431,7 @@ static inline float3 medium_transmittance_series(__global const float* density, 
     GridRay g = medium_grid_ray(m, o, d);
     float3 s = m->sigma_a.xyz + m->sigma_s.xyz;
     uint steps = 0;
-    float c = medium_grid_depth_marched(density, m, &g, t0, t1, 1.0f, rng_next(r), &steps);
+    float c = medium_grid_depth_marched(density, m, &g, t0, t1, 1.0f, 1.0f, rng_next(r), &steps);
     // Only where no non-empty cell was crossed is the depth known to be 0. A pivot of 0 elsewhere
     // may have missed density between its samples: the corrections still see it.
     if (steps == 0u) return (float3)(1.0f);
@@ -447,10 +449,11 @@ static inline float3 medium_transmittance_series(__global const float* density, 
             term /= keep;
         }
         // Bounded time over an unbiased answer: a series still growing after MEDIUM_MAX_STEPS
-        // lookups (terms s (c - X) far above 1) ends with the terms it has.
-        if (steps > MEDIUM_MAX_STEPS) break;
-        float x = medium_grid_depth_marched(density, m, &g, t0, t1, 1.0f, rng_next(r), &steps);
+        // lookups (terms s (c - X) far above 1) gives the pivot's transmittance, which is bounded.
+        if (steps > MEDIUM_MAX_STEPS) return T;
+        float x = medium_grid_depth_marched(density, m, &g, t0, t1, 1.0f, 1.0f, rng_next(r), &steps);
         term *= s * ((c - x) / (float)k);
+        if (!all_finite3(term)) return T;  // (fmin(1, NaN) would keep the loop going)
         sum += term;
     }
     return T * sum;
@@ -474,7 +477,8 @@ static inline float medium_distance_pdf(__global const float* density, const Med
     GridRay g = medium_grid_ray(m, o, d);
     float st_unit = mean3(m->sigma_a.xyz + m->sigma_s.xyz);
     uint steps = 0;
-    float depth = medium_grid_depth_marched(density, m, &g, t0, t1, MEDIUM_PDF_STEP_VOXELS, 0.5f, &steps);
+    // The voxel rule alone: the depth rule serves the random march's variance, not a midpoint sum.
+    float depth = medium_grid_depth_marched(density, m, &g, t0, t1, MEDIUM_PDF_STEP_VOXELS, INFINITY, 0.5f, &steps);
     float at_t = medium_grid_density(density, m, g.o + t * g.d);
     return st_unit * at_t * exp(-st_unit * depth);
 }

@@ -113,8 +113,10 @@ uint32_t mediaSamplingFor(const RenderArgs& a) {
 // TRANSMITTANCE_* of the render: --transmittance, else the media technique's.
 uint32_t transmittanceFor(const RenderArgs& a) {
     if (a.transmittance.empty()) return kettle::transmittanceFor(mediaSamplingFor(a));
-    return a.transmittance == "ratio" ? TRANSMITTANCE_RATIO : a.transmittance == "series" ? TRANSMITTANCE_SERIES
-                                                                                         : TRANSMITTANCE_MIXED;
+    if (a.transmittance == "series") return TRANSMITTANCE_SERIES;
+    // Without equi-angular sampling mixed is ratio tracking: name it so, so equal parts merge.
+    if (a.transmittance == "ratio" || mediaSamplingFor(a) == MEDIA_SAMPLING_DELTA) return TRANSMITTANCE_RATIO;
+    return TRANSMITTANCE_MIXED;
 }
 
 // The options that change what a sample estimates, as they take effect: parts and checkpoints

@@ -130,7 +130,12 @@ uint32_t transmittanceFor(uint32_t mediaSampling) {
 }
 
 const char* transmittanceName(uint32_t transmittance) {
-    return transmittance == TRANSMITTANCE_RATIO ? "ratio" : transmittance == TRANSMITTANCE_SERIES ? "series" : "mixed";
+    switch (transmittance) {
+        case TRANSMITTANCE_RATIO: return "ratio";
+        case TRANSMITTANCE_SERIES: return "series";
+        case TRANSMITTANCE_MIXED: return "mixed";
+        default: return "unknown";
+    }
 }
 
 dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays) {
