@@ -452,13 +452,13 @@ std::vector<float> distancePdf(ocl::Context& ctx, const HostMedium& h, glm::vec3
     return out.readVector<float>(n);
 }
 
-// Transmittance estimates by ratio tracking (`kernel` test_medium_transmittance) or the unbiased
-// ray march (test_medium_transmittance_series).
+// Transmittance estimates by ratio tracking or (TRANSMITTANCE_SERIES) the unbiased ray march.
 std::vector<dev::float4> transmittance(ocl::Context& ctx, const HostMedium& h, glm::vec3 o, glm::vec3 d, float ta, float tb,
-                                       uint32_t seed, uint32_t n, const char* kernel = "test_medium_transmittance") {
+                                       uint32_t seed, uint32_t n, uint32_t estimator = TRANSMITTANCE_RATIO) {
     ocl::Buffer mb(ctx, sizeof(h.m), &h.m), db = ocl::Buffer::fromVector(ctx, h.density), out(ctx, (size_t)n * sizeof(dev::float4));
-    ctx.kernel(kProgram, kernel)
-        .arg(0, mb).arg(1, db).arg(2, f4(o)).arg(3, f4(d)).arg(4, ta).arg(5, tb).arg(6, seed).arg(7, out).arg(8, n).run(n);
+    ctx.kernel(kProgram, "test_medium_transmittance")
+        .arg(0, mb).arg(1, db).arg(2, f4(o)).arg(3, f4(d)).arg(4, ta).arg(5, tb).arg(6, seed).arg(7, estimator)
+        .arg(8, out).arg(9, n).run(n);
     return out.readVector<dev::float4>(n);
 }
 
@@ -689,24 +689,37 @@ TEST(MediaSampling, DeltaTrackingGridMatchesExactDepth) {
 // estimate of each channel equals exp(-sigma_t,c tau) within 4 SE (tau the exact trilinear optical
 // depth), and the x1 and x2 means agree within 4 SE of their difference (no trend with the
 // majorant). Homogeneous media are exact: exp(-sigma_t L) to 1e-6.
-TEST(MediaSampling, RatioTrackingMatchesExactTransmittance) {
-    ocl::Context& ctx = test::deviceContext();
-    const uint32_t N = 200000;
-    const glm::vec3 sa(0.3f, 0.6f, 0.1f), ss(1.0f, 0.9f, 0.5f);
-    const glm::dvec3 st = glm::dvec3(sa) + glm::dvec3(ss);
-    HostMedium base = grid(sa, ss);
-    const glm::vec3 o(-1.2f, -0.3f, 0.1f), d = glm::normalize(glm::vec3(1.0f, 0.45f, 0.2f));
-    HostGridRay ray(base, o, d);
+// The chromatic grid, ray and intervals of the transmittance tests (not copyable: `ray` points
+// at `base`).
+struct TransmittanceSetup {
     struct Interval {
         const char* name;
         float ta, tb;
         float sigmaScale;  // the coefficients' scale
     };
-    const Interval intervals[] = {{"whole ray", 0.0f, 4.0f, 1.0f},
-                                  {"sub-interval", (float)(0.6 * ray.t0 + 0.4 * ray.t1), (float)(0.2 * ray.t0 + 0.8 * ray.t1), 1.0f},
-                                  {"whole ray, dense", 0.0f, 4.0f, 2.0f}};
+    const glm::vec3 sa{0.3f, 0.6f, 0.1f}, ss{1.0f, 0.9f, 0.5f};
+    const glm::dvec3 st = glm::dvec3(sa) + glm::dvec3(ss);
+    const HostMedium base = grid(sa, ss);
+    const glm::vec3 o{-1.2f, -0.3f, 0.1f}, d = glm::normalize(glm::vec3(1.0f, 0.45f, 0.2f));
+    const HostGridRay ray{base, o, d};
+    TransmittanceSetup() = default;
+    TransmittanceSetup(const TransmittanceSetup&) = delete;
+    std::vector<Interval> intervals() const {
+        return {{"whole ray", 0.0f, 4.0f, 1.0f},
+                {"sub-interval", (float)(0.6 * ray.t0 + 0.4 * ray.t1), (float)(0.2 * ray.t0 + 0.8 * ray.t1), 1.0f},
+                {"whole ray, dense", 0.0f, 4.0f, 2.0f}};
+    }
+};
+
+TEST(MediaSampling, RatioTrackingMatchesExactTransmittance) {
+    ocl::Context& ctx = test::deviceContext();
+    const uint32_t N = 200000;
+    const TransmittanceSetup setup;
+    const glm::vec3 &sa = setup.sa, &ss = setup.ss, &o = setup.o, &d = setup.d;
+    const glm::dvec3& st = setup.st;
+    const HostGridRay& ray = setup.ray;
     uint32_t seed = 200;
-    for (const Interval& iv : intervals) {
+    for (const TransmittanceSetup::Interval& iv : setup.intervals()) {
         const double tau = (ray.depth(iv.tb) - ray.depth(iv.ta)) * iv.sigmaScale;
         const HostMedium scaled = grid(sa * iv.sigmaScale, ss * iv.sigmaScale);
         glm::dvec3 mean1[2];
@@ -756,26 +769,18 @@ TEST(MediaSampling, RatioTrackingMatchesExactTransmittance) {
 TEST(MediaSampling, UnbiasedMarchMatchesExactTransmittance) {
     ocl::Context& ctx = test::deviceContext();
     const uint32_t N = 200000;
-    const glm::vec3 sa(0.3f, 0.6f, 0.1f), ss(1.0f, 0.9f, 0.5f);
-    const glm::dvec3 st = glm::dvec3(sa) + glm::dvec3(ss);
-    HostMedium base = grid(sa, ss);
-    const glm::vec3 o(-1.2f, -0.3f, 0.1f), d = glm::normalize(glm::vec3(1.0f, 0.45f, 0.2f));
-    HostGridRay ray(base, o, d);
-    struct Interval {
-        const char* name;
-        float ta, tb;
-        float sigmaScale;
-    };
-    const Interval intervals[] = {{"whole ray", 0.0f, 4.0f, 1.0f},
-                                  {"sub-interval", (float)(0.6 * ray.t0 + 0.4 * ray.t1), (float)(0.2 * ray.t0 + 0.8 * ray.t1), 1.0f},
-                                  {"whole ray, dense", 0.0f, 4.0f, 2.0f},
-                                  {"whole ray, very dense", 0.0f, 4.0f, 6.0f}};
+    const TransmittanceSetup setup;
+    const glm::vec3 &sa = setup.sa, &ss = setup.ss, &o = setup.o, &d = setup.d;
+    const glm::dvec3& st = setup.st;
+    const HostGridRay& ray = setup.ray;
+    std::vector<TransmittanceSetup::Interval> intervals = setup.intervals();
+    intervals.push_back({"whole ray, very dense", 0.0f, 4.0f, 6.0f});
     uint32_t seed = 900;
-    for (const Interval& iv : intervals) {
+    for (const TransmittanceSetup::Interval& iv : intervals) {
         SCOPED_TRACE(iv.name);
         const double tau = (ray.depth(iv.tb) - ray.depth(iv.ta)) * iv.sigmaScale;
         const HostMedium h = grid(sa * iv.sigmaScale, ss * iv.sigmaScale);
-        std::vector<dev::float4> T = transmittance(ctx, h, o, d, iv.ta, iv.tb, seed++, N, "test_medium_transmittance_series");
+        std::vector<dev::float4> T = transmittance(ctx, h, o, d, iv.ta, iv.tb, seed++, N, TRANSMITTANCE_SERIES);
         std::vector<dev::float4> R = transmittance(ctx, h, o, d, iv.ta, iv.tb, seed++, N);
         for (int c = 0; c < 3; ++c) {
             std::vector<double> x(N), r(N);
@@ -797,7 +802,7 @@ TEST(MediaSampling, UnbiasedMarchMatchesExactTransmittance) {
         }
     }
     HostMedium hom = homogeneous(sa, ss);
-    std::vector<dev::float4> T = transmittance(ctx, hom, o, d, 0.5f, 2.0f, 1u, 64, "test_medium_transmittance_series");
+    std::vector<dev::float4> T = transmittance(ctx, hom, o, d, 0.5f, 2.0f, 1u, 64, TRANSMITTANCE_SERIES);
     for (const dev::float4& t : T)
         for (int c = 0; c < 3; ++c) EXPECT_NEAR((&t.x)[c], std::exp(-st[c] * 1.5), 1e-6);
 }
@@ -836,7 +841,7 @@ TEST(MediaSampling, UnbiasedMarchWhereItsSamplesMissTheDensity) {
     ASSERT_EQ(MEDIUM_MAJORANT_CELL, 4.0f);
     const glm::vec3 o(-0.5f, 3.5f, 3.5f), d(1.0f, 0.0f, 0.0f);
     const double D = 0.125, stc[3] = {1.0, 1.3, 0.4};
-    std::vector<dev::float4> T = transmittance(ctx, h, o, d, 0.0f, 4.0f, 31u, N, "test_medium_transmittance_series");
+    std::vector<dev::float4> T = transmittance(ctx, h, o, d, 0.0f, 4.0f, 31u, N, TRANSMITTANCE_SERIES);
     for (int c = 0; c < 3; ++c) {
         std::vector<double> x(N);
         for (uint32_t k = 0; k < N; ++k) x[k] = (&T[k].x)[c];
@@ -846,7 +851,7 @@ TEST(MediaSampling, UnbiasedMarchWhereItsSamplesMissTheDensity) {
                                                               << ", exact " << exact;
     }
     // x in [-0.5, 2.9]: a non-empty cell, but no density on the way: exactly 1.
-    std::vector<dev::float4> E = transmittance(ctx, h, o, d, 0.0f, 3.4f, 32u, 4096, "test_medium_transmittance_series");
+    std::vector<dev::float4> E = transmittance(ctx, h, o, d, 0.0f, 3.4f, 32u, 4096, TRANSMITTANCE_SERIES);
     for (const dev::float4& t : E) ASSERT_EQ(t.x, 1.0f);
 
     // The MIS distance pdf through the majorant cells against the exact collision density

@@ -378,10 +378,13 @@ void caseMedia(ocl::Context& ctx, const Scene&) {
                 ctx.kernel(program, "test_medium_distance")
                     .arg(0, mb).arg(1, db).arg(2, r[0]).arg(3, r[1]).arg(4, 5.0f).arg(5, 6u).arg(6, out).arg(7, kItems).run(kItems);
                 check(finiteAll(out.readVector<dev::float4>(2 * kItems)), what + ": finite delta tracking");
-                ctx.kernel(program, "test_medium_transmittance")
-                    .arg(0, mb).arg(1, db).arg(2, r[0]).arg(3, r[1]).arg(4, 0.5f).arg(5, 5.0f).arg(6, 7u).arg(7, tout).arg(8, kItems)
-                    .run(kItems);
-                check(finiteAll(tout.readVector<dev::float4>(kItems)), what + ": finite ratio tracking");
+                for (uint32_t estimator : {TRANSMITTANCE_RATIO, TRANSMITTANCE_SERIES}) {
+                    ctx.kernel(program, "test_medium_transmittance")
+                        .arg(0, mb).arg(1, db).arg(2, r[0]).arg(3, r[1]).arg(4, 0.5f).arg(5, 5.0f).arg(6, 7u).arg(7, estimator)
+                        .arg(8, tout).arg(9, kItems).run(kItems);
+                    check(finiteAll(tout.readVector<dev::float4>(kItems)),
+                          what + (estimator == TRANSMITTANCE_RATIO ? ": finite ratio tracking" : ": finite unbiased march"));
+                }
                 ctx.kernel(program, "test_medium_distance_pdf")
                     .arg(0, mb).arg(1, db).arg(2, r[0]).arg(3, r[1]).arg(4, tb).arg(5, pout).arg(6, kItems).run(kItems);
                 for (float p : pout.readVector<float>(kItems)) check(std::isfinite(p) && p >= 0.0f, what + ": finite distance pdf");

@@ -75,27 +75,17 @@ KETTLE_KERNEL void test_medium_distance_pdf(__global const Medium* medium, __glo
     out[i] = medium_distance_pdf(density, &m, o.xyz, d.xyz, ts[i]);
 }
 
-// Ratio tracking over [ta, tb] of o + t d: out[i] = (transmittance estimate, 0).
+// Transmittance over [ta, tb] of o + t d by `estimator` (TRANSMITTANCE_RATIO: ratio tracking,
+// TRANSMITTANCE_SERIES: the unbiased ray march): out[i] = (transmittance estimate, 0).
 KETTLE_KERNEL void test_medium_transmittance(__global const Medium* medium, __global const float* density, float4 o,
-                                             float4 d, float ta, float tb, uint seed, __global float4* out,
-                                             uint count) {
+                                             float4 d, float ta, float tb, uint seed, uint estimator,
+                                             __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
     const Medium m = *medium;
     Rng rng = rng_make(i, 0u, seed);
-    float3 T = medium_transmittance(density, &m, o.xyz, d.xyz, ta, tb, &rng);
-    out[i] = (float4)(T, 0.0f);
-}
-
-// The unbiased ray march over [ta, tb] of o + t d: out[i] = (transmittance estimate, 0).
-KETTLE_KERNEL void test_medium_transmittance_series(__global const Medium* medium, __global const float* density,
-                                                    float4 o, float4 d, float ta, float tb, uint seed,
-                                                    __global float4* out, uint count) {
-    uint i = get_global_id(0);
-    if (i >= count) return;
-    const Medium m = *medium;
-    Rng rng = rng_make(i, 0u, seed);
-    float3 T = medium_transmittance_series(density, &m, o.xyz, d.xyz, ta, tb, &rng);
+    float3 T = estimator == TRANSMITTANCE_SERIES ? medium_transmittance_series(density, &m, o.xyz, d.xyz, ta, tb, &rng)
+                                                 : medium_transmittance(density, &m, o.xyz, d.xyz, ta, tb, &rng);
     out[i] = (float4)(T, 0.0f);
 }
 

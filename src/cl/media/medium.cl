@@ -316,6 +316,14 @@ static inline MediumEvent medium_sample_distance(__global const float* density, 
     return ev;
 }
 
+// The part [*t0, *t1] of [ta, tb] of the ray where grid m can be nonzero: false where there is
+// none (an empty interval, a grid of zeros, a ray past its box), whose transmittance is 1.
+static inline bool medium_grid_span(const Medium* m, float3 o, float3 d, float ta, float tb, float* t0, float* t1) {
+    if (!(tb > ta) || !(m->majorant > 0.0f) || !medium_clip(m, o, d, tb, t0, t1)) return false;
+    *t0 = fmax(*t0, ta);
+    return *t1 > *t0;
+}
+
 // Transmittance over [ta, tb] of the ray: exact for a homogeneous medium, ratio tracking
 // (unbiased, with Russian roulette below MEDIUM_RATIO_RR_THRESHOLD) for a grid.
 static inline float3 medium_transmittance(__global const float* density, const Medium* m, float3 o, float3 d,
@@ -323,9 +331,7 @@ static inline float3 medium_transmittance(__global const float* density, const M
     if (!(tb > ta)) return (float3)(1.0f);
     if (m->type != MEDIUM_GRID) return medium_exp_depth(m->sigma_a.xyz + m->sigma_s.xyz, tb - ta);
     float t0, t1;
-    if (!(m->majorant > 0.0f) || !medium_clip(m, o, d, tb, &t0, &t1)) return (float3)(1.0f);
-    t0 = fmax(t0, ta);
-    if (!(t1 > t0)) return (float3)(1.0f);
+    if (!medium_grid_span(m, o, d, ta, tb, &t0, &t1)) return (float3)(1.0f);
     GridRay g = medium_grid_ray(m, o, d);
     MajorantWalk walk = majorant_walk_start(m, &g, t0, t1);
     float3 T = (float3)(1.0f);
@@ -372,9 +378,7 @@ static inline float3 medium_transmittance_marched(__global const float* density,
     float jitter = rng_next(r);
     float t0, t1;
     if (m->type != MEDIUM_GRID) return medium_transmittance(density, m, o, d, ta, tb, r);  // exact anyway
-    if (!(tb > ta) || !medium_clip(m, o, d, tb, &t0, &t1)) return (float3)(1.0f);
-    t0 = fmax(t0, ta);
-    if (!(t1 > t0)) return (float3)(1.0f);
+    if (!medium_grid_span(m, o, d, ta, tb, &t0, &t1)) return (float3)(1.0f);
     GridRay g = medium_grid_ray(m, o, d);
     float depth = medium_grid_depth_sum(density, m, &g, t0, t1, fmax(step_voxels, 1e-3f), MEDIUM_MAX_STEPS, jitter);
     return exp(-(m->sigma_a.xyz + m->sigma_s.xyz) * depth);
@@ -425,9 +429,7 @@ static inline float3 medium_transmittance_series(__global const float* density, 
     if (!(tb > ta)) return (float3)(1.0f);
     if (m->type != MEDIUM_GRID) return medium_exp_depth(m->sigma_a.xyz + m->sigma_s.xyz, tb - ta);
     float t0, t1;
-    if (!(m->majorant > 0.0f) || !medium_clip(m, o, d, tb, &t0, &t1)) return (float3)(1.0f);
-    t0 = fmax(t0, ta);
-    if (!(t1 > t0)) return (float3)(1.0f);
+    if (!medium_grid_span(m, o, d, ta, tb, &t0, &t1)) return (float3)(1.0f);
     GridRay g = medium_grid_ray(m, o, d);
     float3 s = m->sigma_a.xyz + m->sigma_s.xyz;
     uint steps = 0;
