@@ -488,6 +488,67 @@ AttributeEnd
             }
 }
 
+// The rule that splits the work between equi-angular sampling (A) and collision next-event
+// estimation (B) in mis (integrator/media.cl): B stands aside wherever A takes part, and A takes
+// part by the segment's angle at the light, its majorant depth and, on thin segments, by
+// estimated variance x cost (equiangular_peak against the majorant's variation). Every branch is
+// taken here: a 12^3 grid (3 majorant cells per axis) holding a dense ball (optical depth up to
+// ~5 through it, thin at its rim) beside a faint uniform haze (thin, homogeneous segments), lit by
+// a point light beside the ball (large angles), a far point light (small angles: thick, thin
+// heterogeneous and thin homogeneous segments) and a triangle light (A against phase sampling),
+// single scattering. If the techniques disagreed about which one owns a light point and a
+// distance, mis would count that light twice or not at all (B also estimating the thin segments
+// A takes is 7 standard errors off here, 20-30 in TechniquesAgreeOnNestedColouredMediaWithEveryLight);
+// mis must agree with delta tracking and with equi-angular alone per channel within 4.5 standard
+// errors of the difference.
+TEST(Media, MisSplitAgreesWithDeltaOnAThinCloudWithNearAndFarLights) {
+    const int n = 12;
+    std::string density;
+    for (int z = 0; z < n; ++z)
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x) {
+                glm::vec3 p = (glm::vec3(x, y, z) + 0.5f) / float(n) * 1.2f - 0.6f;  // cell centres
+                float r2 = glm::dot(p - glm::vec3(0.2f, 0, 0), p - glm::vec3(0.2f, 0, 0));
+                float v = r2 < 0.16f ? 3.0f * (1.0f - r2 / 0.16f) : (p.x < -0.1f ? 0.08f : 0.0f);
+                density += std::to_string(v) + " ";
+            }
+    const std::string scene = R"(
+MakeNamedMedium "cloud" "string type" "uniformgrid" "rgb sigma_a" [0.05 0.1 0.2] "rgb sigma_s" [1.5 1.3 1.0]
+    "integer nx" 12 "integer ny" 12 "integer nz" 12 "point3 p0" [-0.6 -0.6 -0.6] "point3 p1" [0.6 0.6 0.6]
+    "float density" [)" + density + R"(]
+LookAt 0 -3 0.3  0 0 0  0 0 1
+Camera "perspective" "float fov" 30
+Film "rgb" "integer xresolution" 32 "integer yresolution" 32
+Integrator "volpath" "integer maxdepth" 1
+WorldBegin
+LightSource "point" "rgb I" [1 1 1] "point3 from" [0.9 -0.5 0.3]
+LightSource "point" "rgb I" [100 100 100] "point3 from" [-6 -4 5]
+AttributeBegin
+AreaLightSource "diffuse" "rgb L" [3 3 3]
+Shape "trianglemesh" "point3 P" [-1.5 1 -1  -1.5 1 1  -1.2 -0.5 0] "integer indices" [0 1 2]
+AttributeEnd
+AttributeBegin
+MediumInterface "cloud" ""
+Material "interface"
+Shape "trianglemesh" "point3 P" [-0.7 -0.7 -0.7  0.7 -0.7 -0.7  0.7 0.7 -0.7  -0.7 0.7 -0.7  -0.7 -0.7 0.7  0.7 -0.7 0.7  0.7 0.7 0.7  -0.7 0.7 0.7]
+    "integer indices" [0 2 1 0 3 2  4 5 6 4 6 7  0 1 5 0 5 4  1 2 6 1 6 5  2 3 7 2 7 6  3 0 4 3 4 7]
+AttributeEnd
+)";
+    Scene s = parseSceneString(scene, "thin-cloud.pbrt");
+    std::vector<Image> imgs;
+    uint32_t seed = 1700;
+    for (uint32_t t : kTechniques) imgs.push_back(render(s, 2048, seed++, MIS_BOTH, t));
+    for (size_t i = 0; i < imgs.size(); ++i)
+        for (size_t j = i + 1; j < imgs.size(); ++j)
+            for (int c = 0; c < 3; ++c) {
+                Estimate a = imageMean(imgs[i], c), b = imageMean(imgs[j], c);
+                double z = std::abs(a.mean - b.mean) / std::hypot(a.se, b.se);
+                EXPECT_LT(z, 4.5) << techniqueName(kTechniques[i]) << " " << a.mean << " +- " << a.se << " vs "
+                                  << techniqueName(kTechniques[j]) << " " << b.mean << " +- " << b.se << ", channel " << c;
+                EXPECT_LT(a.se, 0.01 * a.mean);  // resolves a 4.5% difference
+            }
+}
+
 // Where the methods fail: a point light exactly on the pixels' ray (D = 0 inside the segment,
 // where the exact answer is infinite), and an optical depth of 1e5 through a grid (bounded time,
 // no NaN, nothing gets through).

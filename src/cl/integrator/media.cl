@@ -6,24 +6,35 @@
 //   C  distance + phase: t by delta tracking, then the phase function's direction hits a light.
 // Their pdfs at a sample (t, w toward light point y) are
 //   A: p_eq(t | y) p_light(w),  B: p_dist(t) p_light(w),  C: p_dist(t) p_phase(w),
-// with p_light in solid angle at x(t) (selection included) and p_dist medium_distance_pdf. Each
-// technique weighs its own samples with the same three functions, so the weights sum to one at
+// with p_light in solid angle at x(t) (selection included) and p_dist medium_distance_pdf. Where A
+// takes part (below) B stands aside, and A and C share (t, w) by the power heuristic; elsewhere B
+// and C do. Each technique weighs its own samples by the same rule, so the weights sum to one at
 // every (t, w) and the sum is unbiased, though A and B/C sample t independently. The path
 // continues from B/C's collision (Cycles does the same); params->media_sampling picks the set:
 //   DELTA: B, C (pbrt-v4, Mitsuba 3);  EQUIANGULAR: A, C for point and triangle lights, B, C for
 //   the others (infinite and distant lights cannot be equi-angular sampled);  MIS: A, B, C;
 //   MARCH: as EQUIANGULAR, with ray-marched transmittances (biased; for charts of that bias).
 // Transmittances come from params->transmittance: by default (TRANSMITTANCE_MIXED, MIS and
-// EQUIANGULAR) the unbiased ray march of media/medium.cl on A's camera segment and shadow ray and
-// ratio tracking on every other shadow ray; ratio tracking everywhere for DELTA.
+// EQUIANGULAR) the unbiased ray march of media/medium.cl on A's camera segment and shadow ray
+// (ratio tracking where A takes part only for an optically thin segment, below) and ratio
+// tracking on every other shadow ray; ratio tracking everywhere for DELTA.
 // params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
 // (BSDF only), as on surfaces. In MIS, A takes part only where the segment subtends at least
-// MEDIA_EQ_MIN_ANGLE at the light point or is optically thin (majorant depth below
-// MEDIA_EQ_THIN_DEPTH) (media_eq_worthwhile): in a thick medium a far light's equi-angular pdf is
-// nearly uniform, no better than distance sampling, and A's shadow ray was pure cost (mis took
-// 1.7x delta's time to its error); in a thin one distance sampling rarely collides and A is the
-// best technique whatever the angle. The rule depends only on the segment and the light point,
-// which every technique knows, so the weights still sum to one.
+// MEDIA_EQ_MIN_ANGLE at the light point, or where it is optically thin (majorant depth below
+// MEDIA_EQ_THIN_DEPTH) and A's estimated variance x cost is below B's (media_eq_worthwhile): in a
+// thick medium a far light's equi-angular pdf is nearly uniform, no better than distance sampling,
+// and A's shadow ray is pure cost; on a thin segment distance sampling rarely collides, which
+// makes A the better technique for a near light or a uniform medium, while for a far light over
+// heterogeneous steam B's collisions, which follow the density, cost less for their noise (with A
+// on every thin segment, mis took 1.7x delta's time to its error with a far light). The rule
+// depends only on the segment and the light point, which every technique knows, so the weights
+// still sum to one.
+// Why B stands aside where A takes part: A's samples are stratified by the sampler and its
+// transmittances marched, so where A is good it is better than its pdf says, and B (delta
+// tracking, ratio-tracked shadow rays) mixed in by the power heuristic only added noise and a
+// shadow ray: on the plume with a light inside mis had 1.25x equi-angular's relMSE x time with B
+// in (MEDIA_EQ_WEIGHT 4), 1.07x without, and the distance pdf A's weight needed is no longer
+// marched for point lights (bench/media).
 #ifndef KETTLE_INTEGRATOR_MEDIA_CL
 #define KETTLE_INTEGRATOR_MEDIA_CL
 
@@ -64,57 +75,72 @@ typedef struct {
     float a, b;
     uint medium;
     float tau_major;  // the majorant's optical depth over [a, b], or -1 until a weight needs it
+    float cv2_major;  // the majorant's squared coefficient of variation over [a, b] (with tau_major)
 } MediumSegment;
 
 #define MEDIA_EQ_MIN_ANGLE 0.5f  // radians
 #define MEDIA_EQ_THIN_DEPTH 1.0f
-// A's pdf counts this many times in every weight, as if A took that many samples (the power
-// heuristic with sample counts; the weights still sum to one). A's samples are stratified by the
-// sampler and its transmittances marched, so its variance is below what its pdf alone suggests:
-// on the plume with a light inside, mis had 3.6x equi-angular's error at 64 spp with weight 1,
-// 0.99x with 4 (and 1.0x with 16); with a far light 4 was no worse than 1 (bench/media).
+// A's pdf counts this many times in its weights against C, as if A took that many samples (the
+// power heuristic with sample counts; the weights still sum to one): A's variance is below what
+// its pdf alone suggests (above). Measured when B still shared A's samples: on the plume with a
+// light inside, mis had 3.6x equi-angular's error at 64 spp with weight 1, 0.99x with 4.
 #define MEDIA_EQ_WEIGHT 4.0f
 
-// Whether A takes part for this segment and light point (see the header). Outside MIS, A is the
-// only technique for point and triangle lights and must always take part.
-// The segment's majorant depth is walked the first time a decision needs it and kept in `seg`
-// (an environment-lit medium never needs it).
+// Whether A takes part for this segment and light point (see the header), given e's setup.
+// Outside MIS, A is the only technique for point and triangle lights and must always take part.
+// On a thin segment (majorant depth tau < MEDIA_EQ_THIN_DEPTH, the light under MEDIA_EQ_MIN_ANGLE)
+// the choice is by estimated variance x cost of the segment's single scattering, with T ~ 1:
+//   B collides with probability ~tau (its shadow ray costs that much), relative variance
+//     peak / tau - 1 (equiangular_peak: how far 1 / r^2 is from flat), so cost x variance
+//     peak - tau;
+//   A always casts a shadow ray, relative variance the squared coefficient of variation of the
+//     density along the segment, estimated by the majorant's.
+// So a far light (peak ~ 1) over heterogeneous thin steam stays with B, whose collisions follow
+// the density, and a near light or a uniform thin medium takes A. The segment's majorant moments
+// are walked the first time a decision needs them and kept in `seg` (an environment-lit medium
+// never needs them).
 static inline bool media_eq_worthwhile(const SceneView* sc, MediumSegment* seg, const EquiAngular* e) {
     if (sc->params->media_sampling != MEDIA_SAMPLING_MIS || e->theta_d >= MEDIA_EQ_MIN_ANGLE) return true;
     if (seg->tau_major < 0.0f) {
         Medium m = sc->media[seg->medium];
-        seg->tau_major = medium_majorant_depth(sc->medium_density, &m, seg->o, seg->d, seg->a, seg->b);
+        float tau2;
+        float tau = medium_majorant_depth(sc->medium_density, &m, seg->o, seg->d, seg->a, seg->b, &tau2);
+        seg->tau_major = tau;
+        seg->cv2_major = tau > 0.0f ? fmax((seg->b - seg->a) * tau2 / (tau * tau) - 1.0f, 0.0f) : INFINITY;
     }
-    return seg->tau_major < MEDIA_EQ_THIN_DEPTH;
+    if (!(seg->tau_major < MEDIA_EQ_THIN_DEPTH)) return false;
+    return seg->cv2_major < equiangular_peak(e) - seg->tau_major;
 }
 
-// p_eq(t | y) of technique A on segment `seg` (0 where A does not take part).
-static inline float media_equiangular_pdf(const SceneView* sc, MediumSegment* seg, float3 y, float t) {
-    EquiAngular e;
-    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e) || !media_eq_worthwhile(sc, seg, &e)) return 0.0f;
-    return equiangular_pdf(&e, t);
+// Whether A takes part with light point y on `seg` (its setup in *e).
+static inline bool media_eq_takes_part(const SceneView* sc, MediumSegment* seg, float3 y, EquiAngular* e) {
+    return equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, e) && media_eq_worthwhile(sc, seg, e);
 }
 
-// Technique A on the segment: the light scattered toward -d, to be multiplied by the path
-// throughput at o. Draws four bounce dimensions from `rng` whatever happens.
+// Technique A on the segment at path vertex `vertex`: the light scattered toward -d, to be
+// multiplied by the path throughput at o. Its bounce dimensions start at rng->dim (light
+// selection, light point, t); it draws only those it uses and starts its transmittance streams
+// only once it has a sample: where A stands aside (a far light in MIS) it costs a light selection,
+// a setup and at most one walk of the segment's majorant cells (shared with B's decisions).
 static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m, MediumSegment* seg, Rng* rng,
-                                           Rng* camera_rng, Rng* shadow_rng, uint* rays) {
+                                           uint vertex, uint* rays) {
     const LightSet* lset = &sc->lights;
-    float u_select = rng_next(rng);
-    float2 u_point = rng_next2(rng);
-    float u_t = rng_next(rng);
+    uint dim0 = rng->dim;
     if (lset->count == 0u) return (float3)(0.0f);
-    __global const Light* l = &lset->lights[light_select(lset, u_select)];
+    __global const Light* l = &lset->lights[light_select(lset, rng_next(rng))];
     MediaTechniques tech = media_techniques(sc->params, l->type);
     if (!tech.eq || !(l->select_pdf > 0.0f)) return (float3)(0.0f);
     bool point = l->type == LIGHT_POINT;
-    float3 y = point ? l->position.xyz : light_triangle_point(l, u_point);
-
+    float3 y = l->position.xyz;
+    if (!point) {
+        rng->dim = dim0 + 1u;
+        y = light_triangle_point(l, rng_next2(rng));
+    }
     EquiAngular e;
-    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, &e) || !media_eq_worthwhile(sc, seg, &e))
-        return (float3)(0.0f);
+    if (!media_eq_takes_part(sc, seg, y, &e)) return (float3)(0.0f);
+    rng->dim = dim0 + 3u;
     float pdf_t;
-    float t = equiangular_sample(&e, u_t, &pdf_t);
+    float t = equiangular_sample(&e, rng_next(rng), &pdf_t);
     if (!(pdf_t > 0.0f) || !isfinite(pdf_t)) return (float3)(0.0f);
     float3 x = seg->o + t * seg->d;
     GridRay g = medium_grid_ray(m, seg->o, seg->d);
@@ -139,21 +165,19 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     }
     if (!(max_component(radiance_over) > 0.0f)) return (float3)(0.0f);
     float f = phase_eval(-seg->d, wi, m->g);
-    float p_dist = (tech.dist || tech.phase) ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
-    float w = media_power3(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, tech.dist ? p_dist * light_pdf : 0.0f,
-                           (tech.phase && !point) ? p_dist * f : 0.0f);
+    // Against C only (B stands aside here); a point light has no C: weight 1, no distance pdf.
+    bool with_phase = tech.phase && !point;
+    float p_dist = with_phase ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
+    float w = media_power3(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, with_phase ? p_dist * f : 0.0f, 0.0f);
     if (!(w > 0.0f)) return (float3)(0.0f);
-    float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, true, camera_rng);
-    float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, true, shadow_rng, rays);
+    // An optically thin segment (A takes part by the thin rule alone) is cheaper by ratio tracking,
+    // which takes less than one tentative collision there on average, than by a march over it.
+    bool march = sc->params->media_sampling != MEDIA_SAMPLING_MIS || e.theta_d >= MEDIA_EQ_MIN_ANGLE;
+    Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
+    Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
+    float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, march, &camera_rng);
+    float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, march, &shadow_rng, rays);
     return T_camera * T_light * sigma_s * radiance_over * (f * w / pdf_t);
-}
-
-// p_dist at t on seg where a weight needs it: only against A. B against C alone shares the factor
-// p_dist, so it cancels there and costs no march.
-static inline float media_distance_pdf_for(const SceneView* sc, const MediumSegment* seg, float t, bool with_eq) {
-    if (!with_eq) return 1.0f;
-    Medium m = sc->media[seg->medium];
-    return medium_distance_pdf(sc->medium_density, &m, seg->o, seg->d, t);
 }
 
 // Technique B at a real collision t on `seg`: the light scattered toward -d, per unit of the
@@ -168,11 +192,15 @@ static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, M
     float3 x = seg->o + t * seg->d;
     LightSample ls;
     if (!light_sample(lset, l, x, u_light, &ls) || !(max_component(ls.radiance) > 0.0f)) return (float3)(0.0f);
+    // A's light point exactly (a point light's position, not x + wi r rounded): B and A split the
+    // (t, w) space by the same decision.
+    float3 y = l->type == LIGHT_POINT ? l->position.xyz : x + ls.wi * ls.distance;
+    EquiAngular e;
+    if (tech.eq && media_eq_takes_part(sc, seg, y, &e)) return (float3)(0.0f);  // A's part
     float f = phase_eval(-seg->d, ls.wi, m->g);
     float light_pdf = l->select_pdf * ls.pdf;
-    float p_eq = tech.eq ? media_equiangular_pdf(sc, seg, x + ls.wi * ls.distance, t) : 0.0f;
-    float p_dist = media_distance_pdf_for(sc, seg, t, p_eq > 0.0f);
-    float w = media_power3(p_dist * light_pdf, MEDIA_EQ_WEIGHT * p_eq * light_pdf, (tech.phase && !ls.is_delta) ? p_dist * f : 0.0f);
+    // Against C alone: the factor p_dist they share cancels.
+    float w = media_power3(light_pdf, (tech.phase && !ls.is_delta) ? f : 0.0f, 0.0f);
     if (!(w > 0.0f)) return (float3)(0.0f);
     float3 T = scene_transmittance(sc, x, ls.wi, ls.distance, seg->medium, false, shadow_rng, rays);
     return T * ls.radiance * (f * w / light_pdf);
@@ -184,9 +212,12 @@ static inline float media_phase_hit_weight(const SceneView* sc, __global const L
                                            float t, float phase_pdf, float light_pdf, float3 y) {
     MediaTechniques tech = media_techniques(sc->params, l->type);
     if (!tech.phase) return 0.0f;
-    float p_eq = tech.eq ? media_equiangular_pdf(sc, seg, y, t) : 0.0f;
-    float p_dist = media_distance_pdf_for(sc, seg, t, p_eq > 0.0f);
-    return media_power3(p_dist * phase_pdf, tech.dist ? p_dist * light_pdf : 0.0f, MEDIA_EQ_WEIGHT * p_eq * light_pdf);
+    EquiAngular e;
+    if (!tech.eq || !media_eq_takes_part(sc, seg, y, &e))  // against B (p_dist cancels)
+        return media_power3(phase_pdf, tech.dist ? light_pdf : 0.0f, 0.0f);
+    Medium m = sc->media[seg->medium];
+    float p_dist = medium_distance_pdf(sc->medium_density, &m, seg->o, seg->d, t);
+    return media_power3(p_dist * phase_pdf, MEDIA_EQ_WEIGHT * equiangular_pdf(&e, t) * light_pdf, 0.0f);  // against A
 }
 
 #endif

@@ -78,9 +78,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
             if (medium_clip(&med, ray.o, ray.d, t_hit, &seg.a, &seg.b)) {
                 seg.tau_major = -1.0f;  // walked when a weight needs it (media_eq_worthwhile)
                 if (depth < prm->max_depth && prm->media_sampling != MEDIA_SAMPLING_DELTA) {
-                    Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
-                    Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
-                    L += beta * media_equiangular_nee(sc, &med, &seg, rng, &camera_rng, &shadow_rng, rays);
+                    L += beta * media_equiangular_nee(sc, &med, &seg, rng, vertex, rays);
                 }
                 Rng track_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_TRACK);
                 MediumEvent ev = medium_sample_distance(sc->medium_density, &med, ray.o, ray.d, t_hit, &track_rng);

@@ -47,4 +47,16 @@ static inline float equiangular_sample(const EquiAngular* e, float u, float* pdf
     return t;
 }
 
+// L int g^2 / (int g)^2 over e's segment [a, b] (finite, of length L) for the 1 / r^2 falloff
+// g = 1 / (D^2 + (t - delta)^2): 1 where g is flat (a far light), large where it peaks (a light
+// near the ray).
+// In closed form, with the difference of x / (D^2 + x^2) at the ends written without cancellation;
+// at least 1 (Cauchy-Schwarz), whatever the rounding.
+static inline float equiangular_peak(const EquiAngular* e) {
+    float len = e->b - e->a, xa = e->a - e->delta, xb = e->b - e->delta, D2 = e->D * e->D;
+    float ends = len * (D2 - xa * xb) / ((D2 + xa * xa) * (D2 + xb * xb));
+    float rho = len * (ends + e->theta_d / e->D) / (2.0f * e->theta_d * e->theta_d);
+    return isfinite(rho) ? fmax(rho, 1.0f) : 1.0f;
+}
+
 #endif

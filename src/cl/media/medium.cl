@@ -231,14 +231,24 @@ static inline bool majorant_walk_next(__global const float* density, const Mediu
 }
 
 // The majorant's optical depth over [ta, tb] of the ray (an upper bound of the true one; no
-// density lookups): deterministic, a property of the segment.
+// density lookups), and in *depth2 the integral of the majorant's square: deterministic, properties
+// of the segment. depth2 (tb - ta) / depth^2 - 1 is the squared coefficient of variation of the
+// majorant along the segment, 0 for a homogeneous medium.
 static inline float medium_majorant_depth(__global const float* density, const Medium* m, float3 o, float3 d,
-                                          float ta, float tb) {
-    if (m->type != MEDIUM_GRID) return max_component(m->sigma_a.xyz + m->sigma_s.xyz) * (tb - ta);
+                                          float ta, float tb, float* depth2) {
+    if (m->type != MEDIUM_GRID) {
+        float mu = max_component(m->sigma_a.xyz + m->sigma_s.xyz);
+        *depth2 = mu * mu * (tb - ta);
+        return mu * (tb - ta);
+    }
     GridRay g = medium_grid_ray(m, o, d);
     MajorantWalk walk = majorant_walk_start(m, &g, ta, tb);
-    float ca, cb, mu, tau = 0.0f;
-    while (majorant_walk_next(density, m, &walk, &ca, &cb, &mu)) tau += mu * (cb - ca);
+    float ca, cb, mu, tau = 0.0f, tau2 = 0.0f;
+    while (majorant_walk_next(density, m, &walk, &ca, &cb, &mu)) {
+        tau += mu * (cb - ca);
+        tau2 += mu * mu * (cb - ca);
+    }
+    *depth2 = tau2;
     return tau;
 }
 
