@@ -256,10 +256,12 @@ TEST(MediaSampling, EquiangularDegenerateGivesNoSample) {
 // equiangular_peak, L int g^2 / (int g)^2 for g = 1 / r^2 along [a, b] (the MIS thin rule's measure
 // of how far equi-angular's pdf is from flat), against the double formula in the angle phi of
 // x = D tan phi: int g dt = theta / D, int g^2 dt = [phi / 2 + sin(2 phi) / 4] / D^3, so
-// peak = L (theta / 2 + (sin 2 phi_b - sin 2 phi_a) / 4) / (D theta^2) (a form the kernel does not
-// use). Relative 1e-3 where the light is near; within 0.02 of the double value for far lights,
-// where the kernel's sum cancels in float (the value is 1 + O((L / r)^2) there, what the rule
-// needs); never below 1, never NaN.
+// peak - 1 = [L (theta / 2 + (sin 2 phi_b - sin 2 phi_a) / 4) - D theta^2] / (D theta^2), evaluated
+// in long double from the setup's own float delta and D (the peak's arithmetic, not the setup's
+// rounding, is under test; the kernel sums another form). The rule compares peak - tau with the density's
+// variation, so peak - 1 must be right where it is small: for far lights and for lights near the
+// ray's line beyond the segment (D / r down to 1e-5, where a plain sum cancels), peak - 1 within
+// 2% of its value (or 1e-6); elsewhere peak within relative 1e-4.
 TEST(MediaSampling, EquiangularPeakMatchesDouble) {
     ocl::Context& ctx = test::deviceContext();
     const glm::vec3 o(0.2f, -0.1f, 0.3f), d = glm::normalize(glm::vec3(0.7f, 0.6f, -0.2f));
@@ -268,34 +270,32 @@ TEST(MediaSampling, EquiangularPeakMatchesDouble) {
     struct Light {
         const char* name;
         float along, D;  // foot point t and distance from the line
-        bool far;
     };
     const std::vector<Light> lights = {
-        {"near, foot mid-segment", 1.5f, 0.05f, false}, {"near, foot at a", 0.5f, 0.2f, false},
-        {"foot before a", -0.5f, 0.3f, false},          {"foot beyond b", 4.0f, 0.5f, false},
-        {"D = L", 1.5f, 2.0f, false},                   {"D = 10 L", 1.5f, 20.0f, true},
-        {"far along the ray", 300.0f, 1.0f, true},      {"far behind", -1e3f, 5.0f, true},
-        {"far and off the ray", 50.0f, 1e3f, true},
+        {"near, foot mid-segment", 1.5f, 0.05f}, {"near, foot at a", 0.5f, 0.2f},
+        {"foot before a", -0.5f, 0.3f},          {"foot beyond b", 4.0f, 0.5f},
+        {"D = L", 1.5f, 2.0f},                   {"D = 10 L", 1.5f, 20.0f},
+        {"far along the ray", 300.0f, 1.0f},     {"far behind", -1e3f, 5.0f},
+        {"far and off the ray", 50.0f, 1e3f},    {"on the line's far side, D / r 1e-3", 12.0f, 0.01f},
+        {"on the line behind, D / r 1e-5", -20.0f, 2e-4f},
     };
     std::vector<dev::float4> cs;
     for (const Light& l : lights) cs.push_back(f4(o + l.along * d + l.D * (0.6f * n1 + 0.8f * n2)));
-    ocl::Buffer cb = ocl::Buffer::fromVector(ctx, cs), out(ctx, cs.size() * 2 * sizeof(float));
+    ocl::Buffer cb = ocl::Buffer::fromVector(ctx, cs), out(ctx, cs.size() * sizeof(dev::float4));
     ctx.kernel(kProgram, "test_equiangular_peak")
         .arg(0, f4(o)).arg(1, f4(d)).arg(2, a).arg(3, b).arg(4, cb).arg(5, out).arg(6, (uint32_t)cs.size())
         .run(cs.size());
-    std::vector<float> res = out.readVector<float>(2 * cs.size());
+    std::vector<dev::float4> res = out.readVector<dev::float4>(cs.size());
+    using LD = long double;
     for (size_t i = 0; i < lights.size(); ++i) {
         SCOPED_TRACE(lights[i].name);
-        glm::dvec3 oc = glm::dvec3(cs[i].x, cs[i].y, cs[i].z) - glm::dvec3(o);
-        double delta = glm::dot(oc, glm::dvec3(d)), D = glm::length(oc - delta * glm::dvec3(d));
-        double pa = std::atan((a - delta) / D), pb = std::atan((b - delta) / D), theta = pb - pa;
-        double ref = (b - a) * (theta / 2 + (std::sin(2 * pb) - std::sin(2 * pa)) / 4) / (D * theta * theta);
-        float peak = res[2 * i];
-        ASSERT_EQ(res[2 * i + 1], 1.0f);
-        EXPECT_TRUE(std::isfinite(peak));
-        EXPECT_GE(peak, 1.0f);
-        if (lights[i].far) EXPECT_NEAR(peak, std::max(ref, 1.0), 0.02) << "double " << ref;
-        else EXPECT_NEAR(peak / ref, 1.0, 1e-3) << "kernel " << peak << ", double " << ref;
+        LD delta = res[i].z, D = res[i].w;
+        LD pa = std::atan((a - delta) / D), pb = std::atan((b - delta) / D), theta = pb - pa;
+        LD excess = ((b - a) * (theta / 2 + (std::sin(2 * pb) - std::sin(2 * pa)) / 4) - D * theta * theta) / (D * theta * theta);
+        ASSERT_EQ(res[i].y, 1.0f);
+        double peak = res[i].x, ref = double(1 + excess);
+        if (excess < 0.01L) EXPECT_NEAR(peak - 1.0, double(excess), 0.02 * double(excess) + 1e-6) << "double " << ref;
+        else EXPECT_NEAR(peak / ref, 1.0, 1e-4) << "kernel " << peak << ", double " << ref;
     }
 }
 

@@ -409,6 +409,23 @@ TEST(Media, WhiteFurnaceInGridMediumIsOne) {
     }
 }
 
+// Renders of one scene by different techniques: every image's per-channel standard error below
+// `max_se` of its mean (so the comparison resolves a difference of 4.5 x sqrt(2) x max_se: 6.4%
+// at 1%), and every pair's means within 4.5 standard errors of their difference, per channel.
+void expectImagesAgree(const std::vector<Image>& imgs, const std::vector<std::string>& names, double max_se) {
+    for (size_t i = 0; i < imgs.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            Estimate a = imageMean(imgs[i], c);
+            EXPECT_LT(a.se, max_se * a.mean) << names[i] << ", channel " << c;
+            for (size_t j = i + 1; j < imgs.size(); ++j) {
+                Estimate b = imageMean(imgs[j], c);
+                double z = std::abs(a.mean - b.mean) / std::hypot(a.se, b.se);
+                EXPECT_LT(z, 4.5) << names[i] << " " << a.mean << " +- " << a.se << " vs " << names[j] << " " << b.mean
+                                  << " +- " << b.se << ", channel " << c;
+            }
+        }
+}
+
 // Every technique on one scene with everything at once: a camera inside a box of coloured fog
 // (an interface box), a glass sphere (dielectric, IOR 1.33) filled with an absorbing, scattering
 // "tea" medium, inside it an interface sphere of vacuum (nested boundaries), a grid cloud in an
@@ -477,30 +494,22 @@ AttributeEnd
         imgs.push_back(render(s, 1024, seed++, MIS_BOTH, MEDIA_SAMPLING_MIS, tr));
         names.push_back(tr == (int)TRANSMITTANCE_SERIES ? "mis, series" : "mis, ratio");
     }
-    for (size_t i = 0; i < imgs.size(); ++i)
-        for (size_t j = i + 1; j < imgs.size(); ++j)
-            for (int c = 0; c < 3; ++c) {
-                Estimate a = imageMean(imgs[i], c), b = imageMean(imgs[j], c);
-                double z = std::abs(a.mean - b.mean) / std::hypot(a.se, b.se);
-                EXPECT_LT(z, 4.5) << names[i] << " " << a.mean << " +- " << a.se << " vs " << names[j] << " " << b.mean
-                                  << " +- " << b.se << ", channel " << c;
-                EXPECT_LT(a.se, 0.01 * a.mean);  // resolves a 4.5% difference
-            }
+    expectImagesAgree(imgs, names, 0.01);
 }
 
 // The rule that splits the work between equi-angular sampling (A) and collision next-event
-// estimation (B) in mis (integrator/media.cl): B stands aside wherever A takes part, and A takes
-// part by the segment's angle at the light, its majorant depth and, on thin segments, by
-// estimated variance x cost (equiangular_peak against the majorant's variation). Every branch is
-// taken here: a 12^3 grid (3 majorant cells per axis) holding a dense ball (optical depth up to
-// ~5 through it, thin at its rim) beside a faint uniform haze (thin, homogeneous segments), lit by
-// a point light beside the ball (large angles), a far point light (small angles: thick, thin
-// heterogeneous and thin homogeneous segments) and a triangle light (A against phase sampling),
-// single scattering. If the techniques disagreed about which one owns a light point and a
-// distance, mis would count that light twice or not at all (B also estimating the thin segments
-// A takes is 7 standard errors off here, 20-30 in TechniquesAgreeOnNestedColouredMediaWithEveryLight);
-// mis must agree with delta tracking and with equi-angular alone per channel within 4.5 standard
-// errors of the difference.
+// estimation (B) in mis (media_eq_role in integrator/media.cl): A alone, B alone, or both by the
+// power heuristic, by the segment's angle at the light, its majorant depth and, on thin segments,
+// by estimated variance x cost (equiangular_peak against the majorant's variation). A 12^3 grid
+// (3 majorant cells per axis) holds a dense ball (majorant depth ~6 through it) beside a faint
+// uniform haze, lit by a point light beside the ball (large angles: shared through the ball, A
+// alone elsewhere), a far point light (small angles: B on thick segments, the thin rule on the
+// haze and the ball's rim) and a triangle light (A against phase sampling), single scattering.
+// If the techniques disagreed about which one owns a light point and a distance, mis would count
+// that light twice or not at all: B dropping its share where they share is 4.5% low here (7.7
+// standard errors of the difference at 8192 spp). The thin branch carries little light in that
+// scene, so a second one holds only a thin haze and the far light. mis must agree with delta
+// tracking and with equi-angular alone (expectImagesAgree).
 TEST(Media, MisSplitAgreesWithDeltaOnAThinCloudWithNearAndFarLights) {
     const int n = 12;
     std::string density;
@@ -509,7 +518,7 @@ TEST(Media, MisSplitAgreesWithDeltaOnAThinCloudWithNearAndFarLights) {
             for (int x = 0; x < n; ++x) {
                 glm::vec3 p = (glm::vec3(x, y, z) + 0.5f) / float(n) * 1.2f - 0.6f;  // cell centres
                 float r2 = glm::dot(p - glm::vec3(0.2f, 0, 0), p - glm::vec3(0.2f, 0, 0));
-                float v = r2 < 0.16f ? 3.0f * (1.0f - r2 / 0.16f) : (p.x < -0.1f ? 0.08f : 0.0f);
+                float v = r2 < 0.16f ? 5.0f * (1.0f - r2 / 0.16f) : (p.x < -0.1f ? 0.08f : 0.0f);
                 density += std::to_string(v) + " ";
             }
     const std::string scene = R"(
@@ -536,17 +545,26 @@ AttributeEnd
 )";
     Scene s = parseSceneString(scene, "thin-cloud.pbrt");
     std::vector<Image> imgs;
+    std::vector<std::string> names;
     uint32_t seed = 1700;
-    for (uint32_t t : kTechniques) imgs.push_back(render(s, 2048, seed++, MIS_BOTH, t));
-    for (size_t i = 0; i < imgs.size(); ++i)
-        for (size_t j = i + 1; j < imgs.size(); ++j)
-            for (int c = 0; c < 3; ++c) {
-                Estimate a = imageMean(imgs[i], c), b = imageMean(imgs[j], c);
-                double z = std::abs(a.mean - b.mean) / std::hypot(a.se, b.se);
-                EXPECT_LT(z, 4.5) << techniqueName(kTechniques[i]) << " " << a.mean << " +- " << a.se << " vs "
-                                  << techniqueName(kTechniques[j]) << " " << b.mean << " +- " << b.se << ", channel " << c;
-                EXPECT_LT(a.se, 0.01 * a.mean);  // resolves a 4.5% difference
-            }
+    for (uint32_t t : kTechniques) {
+        imgs.push_back(render(s, 8192, seed++, MIS_BOTH, t));
+        names.push_back(techniqueName(t));
+    }
+    expectImagesAgree(imgs, names, 0.005);
+
+    // The thin branch alone: a faint, nearly uniform haze in the same grid (majorant depth ~0.3
+    // along the camera's rays), lit only by the far point light (angles under 0.5 rad), so A
+    // takes nearly every segment by the thin rule (B also estimating them is twice the light).
+    std::string haze;
+    for (int i = 0; i < n * n * n; ++i) haze += (i % 7 == 0 ? "0.3 " : "0.2 ");
+    std::string hazeScene = scene;
+    hazeScene.replace(hazeScene.find(density), density.size(), haze);
+    hazeScene.replace(hazeScene.find("LightSource \"point\" \"rgb I\" [1 1 1]"), 0, "# ");
+    Scene h = parseSceneString(hazeScene, "haze.pbrt");
+    imgs.clear();
+    for (uint32_t t : kTechniques) imgs.push_back(render(h, 2048, seed++, MIS_BOTH, t));
+    expectImagesAgree(imgs, names, 0.01);
 }
 
 // Where the methods fail: a point light exactly on the pixels' ray (D = 0 inside the segment,

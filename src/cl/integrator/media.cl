@@ -6,35 +6,35 @@
 //   C  distance + phase: t by delta tracking, then the phase function's direction hits a light.
 // Their pdfs at a sample (t, w toward light point y) are
 //   A: p_eq(t | y) p_light(w),  B: p_dist(t) p_light(w),  C: p_dist(t) p_phase(w),
-// with p_light in solid angle at x(t) (selection included) and p_dist medium_distance_pdf. Where A
-// takes part (below) B stands aside, and A and C share (t, w) by the power heuristic; elsewhere B
-// and C do. Each technique weighs its own samples by the same rule, so the weights sum to one at
-// every (t, w) and the sum is unbiased, though A and B/C sample t independently. The path
-// continues from B/C's collision (Cycles does the same); params->media_sampling picks the set:
+// with p_light in solid angle at x(t) (selection included) and p_dist medium_distance_pdf. Which
+// techniques share a (t, w) depends on A's role for the segment and light point (media_eq_role):
+// where A stands aside, B and C; where A is alone, A and C (B stands aside); where they share, all
+// three, by the power heuristic. Each technique weighs its own samples by the same rule, so the
+// weights sum to one at every (t, w) and the sum is unbiased, though A and B/C sample t
+// independently. The path continues from B/C's collision (Cycles does the same);
+// params->media_sampling picks the set:
 //   DELTA: B, C (pbrt-v4, Mitsuba 3);  EQUIANGULAR: A, C for point and triangle lights, B, C for
 //   the others (infinite and distant lights cannot be equi-angular sampled);  MIS: A, B, C;
 //   MARCH: as EQUIANGULAR, with ray-marched transmittances (biased; for charts of that bias).
 // Transmittances come from params->transmittance: by default (TRANSMITTANCE_MIXED, MIS and
 // EQUIANGULAR) the unbiased ray march of media/medium.cl on A's camera segment and shadow ray
-// (ratio tracking where A takes part only for an optically thin segment, below) and ratio
+// (ratio tracking on the camera segment where A takes part by the thin rule, below) and ratio
 // tracking on every other shadow ray; ratio tracking everywhere for DELTA.
 // params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
-// (BSDF only), as on surfaces. In MIS, A takes part only where the segment subtends at least
-// MEDIA_EQ_MIN_ANGLE at the light point, or where it is optically thin (majorant depth below
-// MEDIA_EQ_THIN_DEPTH) and A's estimated variance x cost is below B's (media_eq_worthwhile): in a
-// thick medium a far light's equi-angular pdf is nearly uniform, no better than distance sampling,
-// and A's shadow ray is pure cost; on a thin segment distance sampling rarely collides, which
-// makes A the better technique for a near light or a uniform medium, while for a far light over
-// heterogeneous steam B's collisions, which follow the density, cost less for their noise (with A
-// on every thin segment, mis took 1.7x delta's time to its error with a far light). The rule
-// depends only on the segment and the light point, which every technique knows, so the weights
-// still sum to one.
-// Why B stands aside where A takes part: A's samples are stratified by the sampler and its
+// (BSDF only), as on surfaces. In MIS (media_eq_role), A takes part where the segment subtends at
+// least MEDIA_EQ_MIN_ANGLE at the light point, alone unless the segment is optically thick, or
+// where it is optically thin and A's estimated variance x cost is below B's: in a thick medium a
+// far light's equi-angular pdf is nearly uniform, no better than distance sampling, and A's
+// shadow ray is pure cost; on a thin segment distance sampling rarely collides, which makes A the
+// better technique for a near light or a uniform medium, while for a far light over heterogeneous
+// steam B's collisions, which follow the density, cost less for their noise (with A on every thin
+// segment, mis took 1.7x delta's time to its error with a far light). The rule depends only on
+// the segment and the light point, which every technique knows, so the weights still sum to one.
+// Why A goes alone where it can: its samples are stratified by the sampler and its
 // transmittances marched, so where A is good it is better than its pdf says, and B (delta
 // tracking, ratio-tracked shadow rays) mixed in by the power heuristic only added noise and a
-// shadow ray: on the plume with a light inside mis had 1.25x equi-angular's relMSE x time with B
-// in (MEDIA_EQ_WEIGHT 4), 1.07x without, and the distance pdf A's weight needed is no longer
-// marched for point lights (bench/media).
+// shadow ray: on the plume with a light inside, mis had 1.25x equi-angular's relMSE x time with B
+// sharing everywhere (MEDIA_EQ_WEIGHT 4), 1.07x with B aside (bench/media).
 #ifndef KETTLE_INTEGRATOR_MEDIA_CL
 #define KETTLE_INTEGRATOR_MEDIA_CL
 
@@ -80,41 +80,59 @@ typedef struct {
 
 #define MEDIA_EQ_MIN_ANGLE 0.5f  // radians
 #define MEDIA_EQ_THIN_DEPTH 1.0f
+#define MEDIA_EQ_SHARE_DEPTH 4.0f
 // A's pdf counts this many times in its weights against C, as if A took that many samples (the
 // power heuristic with sample counts; the weights still sum to one): A's variance is below what
 // its pdf alone suggests (above). Measured when B still shared A's samples: on the plume with a
 // light inside, mis had 3.6x equi-angular's error at 64 spp with weight 1, 0.99x with 4.
 #define MEDIA_EQ_WEIGHT 4.0f
 
-// Whether A takes part for this segment and light point (see the header), given e's setup.
-// Outside MIS, A is the only technique for point and triangle lights and must always take part.
-// On a thin segment (majorant depth tau < MEDIA_EQ_THIN_DEPTH, the light under MEDIA_EQ_MIN_ANGLE)
-// the choice is by estimated variance x cost of the segment's single scattering, with T ~ 1:
-//   B collides with probability ~tau (its shadow ray costs that much), relative variance
-//     peak / tau - 1 (equiangular_peak: how far 1 / r^2 is from flat), so cost x variance
-//     peak - tau;
-//   A always casts a shadow ray, relative variance the squared coefficient of variation of the
-//     density along the segment, estimated by the majorant's.
-// So a far light (peak ~ 1) over heterogeneous thin steam stays with B, whose collisions follow
-// the density, and a near light or a uniform thin medium takes A. The segment's majorant moments
-// are walked the first time a decision needs them and kept in `seg` (an environment-lit medium
-// never needs them).
-static inline bool media_eq_worthwhile(const SceneView* sc, MediumSegment* seg, const EquiAngular* e) {
-    if (sc->params->media_sampling != MEDIA_SAMPLING_MIS || e->theta_d >= MEDIA_EQ_MIN_ANGLE) return true;
-    if (seg->tau_major < 0.0f) {
-        Medium m = sc->media[seg->medium];
-        float tau2;
-        float tau = medium_majorant_depth(sc->medium_density, &m, seg->o, seg->d, seg->a, seg->b, &tau2);
-        seg->tau_major = tau;
-        seg->cv2_major = tau > 0.0f ? fmax((seg->b - seg->a) * tau2 / (tau * tau) - 1.0f, 0.0f) : INFINITY;
-    }
-    if (!(seg->tau_major < MEDIA_EQ_THIN_DEPTH)) return false;
-    return seg->cv2_major < equiangular_peak(e) - seg->tau_major;
+// A's role for a segment and light point (see the header): what shares the (t, w) it samples.
+#define MEDIA_A_NONE 0u    // A stands aside: B and C
+#define MEDIA_A_ALONE 1u   // B stands aside: A and C
+#define MEDIA_A_SHARED 2u  // A, B and C by the power heuristic
+
+// The segment's majorant depth and the squared coefficient of variation of the majorant along it,
+// walked the first time a decision needs them and kept in `seg` (an environment-lit medium never
+// needs them).
+static inline void media_segment_moments(const SceneView* sc, MediumSegment* seg) {
+    if (seg->tau_major >= 0.0f) return;
+    Medium m = sc->media[seg->medium];
+    float tau2;
+    float tau = medium_majorant_depth(sc->medium_density, &m, seg->o, seg->d, seg->a, seg->b, &tau2);
+    seg->tau_major = tau;
+    seg->cv2_major = tau > 0.0f ? fmax((seg->b - seg->a) * tau2 / (tau * tau) - 1.0f, 0.0f) : INFINITY;
 }
 
-// Whether A takes part with light point y on `seg` (its setup in *e).
-static inline bool media_eq_takes_part(const SceneView* sc, MediumSegment* seg, float3 y, EquiAngular* e) {
-    return equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, e) && media_eq_worthwhile(sc, seg, e);
+// A's role given e's setup. Outside MIS, A is the only technique for point and triangle lights
+// (B is off) and must always take part. In MIS:
+//  - the segment subtends at least MEDIA_EQ_MIN_ANGLE at the light: A alone where the majorant
+//    depth is below MEDIA_EQ_SHARE_DEPTH, where its pdf (which ignores the transmittance) is close
+//    to the integrand; beyond, the transmittance falls across the segment and B's collisions,
+//    which follow it, share by the power heuristic;
+//  - under the angle, on a thin segment (depth below MEDIA_EQ_THIN_DEPTH), by estimated variance x
+//    cost of the segment's single scattering, with T ~ 1: B collides with probability ~tau (its
+//    shadow ray costs that much) with relative variance peak / tau - 1 (equiangular_peak: how far
+//    1 / r^2 is from flat), so cost x variance is peak - tau; A casts a shadow ray wherever the
+//    density is not 0, with relative variance the squared coefficient of variation of the density
+//    along the segment, estimated by the majorant's, and divided by MEDIA_EQ_WEIGHT (its
+//    stratified samples and marched shadow ray do better than independent ones, as in the
+//    weights). So a far light (peak ~ 1) over very uneven thin steam stays with B, whose
+//    collisions follow the density, and a near light or a smooth thin medium takes A;
+//  - else (thick, and a far light's nearly uniform pdf) B.
+static inline uint media_eq_role(const SceneView* sc, MediumSegment* seg, const EquiAngular* e) {
+    if (sc->params->media_sampling != MEDIA_SAMPLING_MIS) return MEDIA_A_ALONE;
+    media_segment_moments(sc, seg);
+    if (e->theta_d >= MEDIA_EQ_MIN_ANGLE) return seg->tau_major < MEDIA_EQ_SHARE_DEPTH ? MEDIA_A_ALONE : MEDIA_A_SHARED;
+    if (!(seg->tau_major < MEDIA_EQ_THIN_DEPTH)) return MEDIA_A_NONE;
+    float gain = equiangular_peak(e) - seg->tau_major;
+    return seg->cv2_major < MEDIA_EQ_WEIGHT * gain ? MEDIA_A_ALONE : MEDIA_A_NONE;
+}
+
+// A's role with light point y on `seg` (its setup in *e): none where A cannot sample.
+static inline uint media_eq_role_for(const SceneView* sc, MediumSegment* seg, float3 y, EquiAngular* e) {
+    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, e)) return MEDIA_A_NONE;
+    return media_eq_role(sc, seg, e);
 }
 
 // Technique A on the segment at path vertex `vertex`: the light scattered toward -d, to be
@@ -125,20 +143,22 @@ static inline bool media_eq_takes_part(const SceneView* sc, MediumSegment* seg, 
 static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m, MediumSegment* seg, Rng* rng,
                                            uint vertex, uint* rays) {
     const LightSet* lset = &sc->lights;
-    uint dim0 = rng->dim;
+    uint dim0 = rng->dim, pair = (dim0 + 2u) & ~1u;  // selection at dim0, the point's pair, then t
     if (lset->count == 0u) return (float3)(0.0f);
-    __global const Light* l = &lset->lights[light_select(lset, rng_next(rng))];
+    // One light needs no selection draw (A runs on every segment, mostly to stand aside).
+    __global const Light* l = &lset->lights[lset->count == 1u ? 0u : light_select(lset, rng_next(rng))];
     MediaTechniques tech = media_techniques(sc->params, l->type);
     if (!tech.eq || !(l->select_pdf > 0.0f)) return (float3)(0.0f);
     bool point = l->type == LIGHT_POINT;
     float3 y = l->position.xyz;
     if (!point) {
-        rng->dim = dim0 + 1u;
+        rng->dim = pair;
         y = light_triangle_point(l, rng_next2(rng));
     }
     EquiAngular e;
-    if (!media_eq_takes_part(sc, seg, y, &e)) return (float3)(0.0f);
-    rng->dim = dim0 + 3u;
+    uint role = media_eq_role_for(sc, seg, y, &e);
+    if (role == MEDIA_A_NONE) return (float3)(0.0f);
+    rng->dim = pair + 2u;
     float pdf_t;
     float t = equiangular_sample(&e, rng_next(rng), &pdf_t);
     if (!(pdf_t > 0.0f) || !isfinite(pdf_t)) return (float3)(0.0f);
@@ -165,18 +185,22 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     }
     if (!(max_component(radiance_over) > 0.0f)) return (float3)(0.0f);
     float f = phase_eval(-seg->d, wi, m->g);
-    // Against C only (B stands aside here); a point light has no C: weight 1, no distance pdf.
-    bool with_phase = tech.phase && !point;
-    float p_dist = with_phase ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
-    float w = media_power3(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, with_phase ? p_dist * f : 0.0f, 0.0f);
+    // Against C, and against B where they share; alone, a point light (no C) has weight 1 and
+    // needs no distance pdf.
+    bool with_phase = tech.phase && !point, with_dist = role == MEDIA_A_SHARED && tech.dist;
+    float p_dist = (with_phase || with_dist) ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
+    float w = media_power3(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, with_phase ? p_dist * f : 0.0f,
+                           with_dist ? p_dist * light_pdf : 0.0f);
     if (!(w > 0.0f)) return (float3)(0.0f);
-    // An optically thin segment (A takes part by the thin rule alone) is cheaper by ratio tracking,
-    // which takes less than one tentative collision there on average, than by a march over it.
-    bool march = sc->params->media_sampling != MEDIA_SAMPLING_MIS || e.theta_d >= MEDIA_EQ_MIN_ANGLE;
+    // Where A takes part by the thin rule, its camera segment is cheaper by ratio tracking (less
+    // than one tentative collision on average there) than by a march over it; its shadow ray,
+    // whose depth is not known, keeps the march (with ratio tracking there mis had 1.25x
+    // equi-angular's relMSE x time on the plume with a light inside, at 256 spp; 1.01x with it).
+    bool march_camera = sc->params->media_sampling != MEDIA_SAMPLING_MIS || e.theta_d >= MEDIA_EQ_MIN_ANGLE;
     Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
-    float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, march, &camera_rng);
-    float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, march, &shadow_rng, rays);
+    float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, march_camera, &camera_rng);
+    float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, true, &shadow_rng, rays);
     return T_camera * T_light * sigma_s * radiance_over * (f * w / pdf_t);
 }
 
@@ -192,15 +216,24 @@ static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, M
     float3 x = seg->o + t * seg->d;
     LightSample ls;
     if (!light_sample(lset, l, x, u_light, &ls) || !(max_component(ls.radiance) > 0.0f)) return (float3)(0.0f);
-    // A's light point exactly (a point light's position, not x + wi r rounded): B and A split the
-    // (t, w) space by the same decision.
+    // A point light's own position (not x + wi r, rounded), so B decides A's role as A did; a
+    // triangle light's point is rounded differently by A, B and C, which matters only where that
+    // moves a decision across a threshold.
     float3 y = l->type == LIGHT_POINT ? l->position.xyz : x + ls.wi * ls.distance;
     EquiAngular e;
-    if (tech.eq && media_eq_takes_part(sc, seg, y, &e)) return (float3)(0.0f);  // A's part
+    uint role = tech.eq ? media_eq_role_for(sc, seg, y, &e) : MEDIA_A_NONE;
+    if (role == MEDIA_A_ALONE) return (float3)(0.0f);  // A's part
     float f = phase_eval(-seg->d, ls.wi, m->g);
     float light_pdf = l->select_pdf * ls.pdf;
-    // Against C alone: the factor p_dist they share cancels.
-    float w = media_power3(light_pdf, (tech.phase && !ls.is_delta) ? f : 0.0f, 0.0f);
+    bool with_phase = tech.phase && !ls.is_delta;
+    float w;
+    if (role == MEDIA_A_NONE) {
+        w = media_power3(light_pdf, with_phase ? f : 0.0f, 0.0f);  // against C: p_dist cancels
+    } else {
+        float p_dist = medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t);
+        w = media_power3(p_dist * light_pdf, MEDIA_EQ_WEIGHT * equiangular_pdf(&e, t) * light_pdf,
+                         with_phase ? p_dist * f : 0.0f);
+    }
     if (!(w > 0.0f)) return (float3)(0.0f);
     float3 T = scene_transmittance(sc, x, ls.wi, ls.distance, seg->medium, false, shadow_rng, rays);
     return T * ls.radiance * (f * w / light_pdf);
@@ -213,11 +246,13 @@ static inline float media_phase_hit_weight(const SceneView* sc, __global const L
     MediaTechniques tech = media_techniques(sc->params, l->type);
     if (!tech.phase) return 0.0f;
     EquiAngular e;
-    if (!tech.eq || !media_eq_takes_part(sc, seg, y, &e))  // against B (p_dist cancels)
-        return media_power3(phase_pdf, tech.dist ? light_pdf : 0.0f, 0.0f);
+    uint role = tech.eq ? media_eq_role_for(sc, seg, y, &e) : MEDIA_A_NONE;
+    if (role == MEDIA_A_NONE) return media_power3(phase_pdf, tech.dist ? light_pdf : 0.0f, 0.0f);  // p_dist cancels
     Medium m = sc->media[seg->medium];
     float p_dist = medium_distance_pdf(sc->medium_density, &m, seg->o, seg->d, t);
-    return media_power3(p_dist * phase_pdf, MEDIA_EQ_WEIGHT * equiangular_pdf(&e, t) * light_pdf, 0.0f);  // against A
+    bool with_dist = role == MEDIA_A_SHARED && tech.dist;
+    return media_power3(p_dist * phase_pdf, MEDIA_EQ_WEIGHT * equiangular_pdf(&e, t) * light_pdf,
+                        with_dist ? p_dist * light_pdf : 0.0f);
 }
 
 #endif

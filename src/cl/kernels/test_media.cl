@@ -40,14 +40,14 @@ KETTLE_KERNEL void test_equiangular_pdf(float4 o, float4 d, float a, float b, fl
     out[i] = ok ? equiangular_pdf(&e, ts[i]) : 0.0f;
 }
 
-// equiangular_peak of the setup toward each c[i]: out[i] = (peak, setup ok ? 1 : 0).
+// equiangular_peak of the setup toward each c[i]: out[i] = (peak, setup ok ? 1 : 0, delta, D).
 KETTLE_KERNEL void test_equiangular_peak(float4 o, float4 d, float a, float b, __global const float4* c,
-                                         __global float2* out, uint count) {
+                                         __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
     EquiAngular e;
     bool ok = equiangular_setup(o.xyz, d.xyz, a, b, c[i].xyz, &e);
-    out[i] = (float2)(ok ? equiangular_peak(&e) : 0.0f, ok ? 1.0f : 0.0f);
+    out[i] = (float4)(ok ? equiangular_peak(&e) : 0.0f, ok ? 1.0f : 0.0f, e.delta, e.D);
 }
 
 // Henyey-Greenstein directions for (wo, g): out[2i] = (wi, pdf returned by phase_sample),
