@@ -258,10 +258,11 @@ TEST(MediaSampling, EquiangularDegenerateGivesNoSample) {
 // x = D tan phi: int g dt = theta / D, int g^2 dt = [phi / 2 + sin(2 phi) / 4] / D^3, so
 // peak - 1 = [L (theta / 2 + (sin 2 phi_b - sin 2 phi_a) / 4) - D theta^2] / (D theta^2), evaluated
 // in long double from the setup's own float delta and D (the peak's arithmetic, not the setup's
-// rounding, is under test; the kernel sums another form). The rule compares peak - tau with the density's
-// variation, so peak - 1 must be right where it is small: for far lights and for lights near the
-// ray's line beyond the segment (D / r down to 1e-5, where a plain sum cancels), peak - 1 within
-// 2% of its value (or 1e-6); elsewhere peak within relative 1e-4.
+// rounding, is under test; the kernel sums another form). The rule compares peak - tau with the
+// density's variation, so peak - 1 must be right where it is small: for far lights and for lights
+// near the ray's line beyond the segment (D / r down to 1e-5, where a plain sum cancels), peak - 1
+// within 2% of its value plus 1e-6 (8 ulps of 1.0f: a float peak near 1 resolves no finer);
+// elsewhere peak within relative 1e-4.
 TEST(MediaSampling, EquiangularPeakMatchesDouble) {
     ocl::Context& ctx = test::deviceContext();
     const glm::vec3 o(0.2f, -0.1f, 0.3f), d = glm::normalize(glm::vec3(0.7f, 0.6f, -0.2f));

@@ -123,7 +123,7 @@ TEST(Media, SingleScatteringFromPointLightMatchesReference) {
 }
 
 // A far light (the segment subtends 0.4 rad at it): in mis, equi-angular sampling stands aside
-// there (media_eq_worthwhile); every technique must still match the reference.
+// there (media_eq_role); every technique must still match the reference.
 TEST(Media, SingleScatteringFromFarPointLightMatchesReference) {
     const float L = 4.0f, sigmaT = 0.5f, sigmaS = 0.35f;
     const glm::vec3 c(10.0f, 2.0f, 0.0f);
@@ -138,8 +138,11 @@ TEST(Media, SingleScatteringFromTriangleLightMatchesReference) {
     // A one-sided triangle beside the ray, emitting toward it (toward -x), and its reference.
     const glm::vec3 p0(0.8f, 0.8f, -0.5f), p1(0.8f, 2.0f, -0.3f), p2(0.8f, 1.2f, 0.6f);
     uint32_t seed = 100;
-    for (float g : {0.0f, 0.8f}) {
-        const float sigmaT = 0.5f, sigmaS = 0.35f;
+    // (g, sigma_t): majorant depth 2 along the ray (A alone in mis), and 5 (beyond
+    // MEDIA_EQ_SHARE_DEPTH: A, B and C share by the power heuristic; B dropping its share there
+    // is 16 standard errors off).
+    for (glm::vec2 c : {glm::vec2(0.0f, 0.5f), glm::vec2(0.8f, 0.5f), glm::vec2(0.3f, 1.25f)}) {
+        const float g = c.x, sigmaT = c.y, sigmaS = 0.7f * sigmaT;
         reference::TriangleLightSetup ref;
         ref.w = {0, 1, 0};
         ref.L = L;
@@ -167,7 +170,8 @@ TEST(Media, SingleScatteringFromTriangleLightMatchesReference) {
             for (uint32_t mis : {MIS_BOTH, MIS_LIGHT_ONLY, MIS_BSDF_ONLY}) {
                 Image img = render(s, 4096, seed++, mis, t);
                 Estimate e = imageMean(img);
-                SCOPED_TRACE(std::string(techniqueName(t)) + " mis_mode " + std::to_string(mis) + " g " + std::to_string(g));
+                SCOPED_TRACE(std::string(techniqueName(t)) + " mis_mode " + std::to_string(mis) + " g " + std::to_string(g) +
+                             " sigma_t " + std::to_string(sigmaT));
                 EXPECT_LT(std::abs(e.mean - exact), 4.0 * e.se) << "kettle " << e.mean << " +- " << e.se << ", exact " << exact;
                 EXPECT_LT(e.se, 0.1 * exact);
             }
@@ -553,14 +557,17 @@ AttributeEnd
     }
     expectImagesAgree(imgs, names, 0.005);
 
-    // The thin branch alone: a faint, nearly uniform haze in the same grid (majorant depth ~0.3
-    // along the camera's rays), lit only by the far point light (angles under 0.5 rad), so A
-    // takes nearly every segment by the thin rule (B also estimating them is twice the light).
+    // The thin branch alone: a faint, nearly uniform haze in the same grid (majorant depth up to
+    // 0.56 through the box), lit only by the far point light (the segments subtend under 0.2 rad
+    // at it), so A takes nearly every segment by the thin rule (B also estimating them is twice
+    // the light: 450-630 standard errors off).
     std::string haze;
     for (int i = 0; i < n * n * n; ++i) haze += (i % 7 == 0 ? "0.3 " : "0.2 ");
     std::string hazeScene = scene;
     hazeScene.replace(hazeScene.find(density), density.size(), haze);
     hazeScene.replace(hazeScene.find("LightSource \"point\" \"rgb I\" [1 1 1]"), 0, "# ");
+    size_t tri = hazeScene.find("AttributeBegin\nAreaLightSource");
+    hazeScene.erase(tri, hazeScene.find("AttributeEnd\n", tri) + 13 - tri);
     Scene h = parseSceneString(hazeScene, "haze.pbrt");
     imgs.clear();
     for (uint32_t t : kTechniques) imgs.push_back(render(h, 2048, seed++, MIS_BOTH, t));

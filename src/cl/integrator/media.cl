@@ -74,15 +74,15 @@ typedef struct {
     float3 o, d;
     float a, b;
     uint medium;
-    float tau_major;  // the majorant's optical depth over [a, b], or -1 until a weight needs it
+    float tau_major;  // the majorant's optical depth over [a, b], or -1 until a decision needs it
     float cv2_major;  // the majorant's squared coefficient of variation over [a, b] (with tau_major)
 } MediumSegment;
 
 #define MEDIA_EQ_MIN_ANGLE 0.5f  // radians
 #define MEDIA_EQ_THIN_DEPTH 1.0f
 #define MEDIA_EQ_SHARE_DEPTH 4.0f
-// A's pdf counts this many times in its weights against C, as if A took that many samples (the
-// power heuristic with sample counts; the weights still sum to one): A's variance is below what
+// A's pdf counts this many times in its weights against B and C, as if A took that many samples
+// (the power heuristic with sample counts; the weights still sum to one): A's variance is below what
 // its pdf alone suggests (above). Measured when B still shared A's samples: on the plume with a
 // light inside, mis had 3.6x equi-angular's error at 64 spp with weight 1, 0.99x with 4.
 #define MEDIA_EQ_WEIGHT 4.0f
@@ -117,7 +117,8 @@ static inline void media_segment_moments(const SceneView* sc, MediumSegment* seg
 //    density is not 0, with relative variance the squared coefficient of variation of the density
 //    along the segment, estimated by the majorant's, and divided by MEDIA_EQ_WEIGHT (its
 //    stratified samples and marched shadow ray do better than independent ones, as in the
-//    weights). So a far light (peak ~ 1) over very uneven thin steam stays with B, whose
+//    weights; without the division mis took 1.27x as long to its error on the plume with a light
+//    inside, and 0.96x with a far light). So a far light (peak ~ 1) over very uneven thin steam stays with B, whose
 //    collisions follow the density, and a near light or a smooth thin medium takes A;
 //  - else (thick, and a far light's nearly uniform pdf) B.
 static inline uint media_eq_role(const SceneView* sc, MediumSegment* seg, const EquiAngular* e) {
@@ -139,7 +140,8 @@ static inline uint media_eq_role_for(const SceneView* sc, MediumSegment* seg, fl
 // multiplied by the path throughput at o. Its bounce dimensions start at rng->dim (light
 // selection, light point, t); it draws only those it uses and starts its transmittance streams
 // only once it has a sample: where A stands aside (a far light in MIS) it costs a light selection,
-// a setup and at most one walk of the segment's majorant cells (shared with B's decisions).
+// a setup (and a light-point draw for a triangle light) and at most one walk of the segment's
+// majorant cells (shared with B's decisions).
 static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m, MediumSegment* seg, Rng* rng,
                                            uint vertex, uint* rays) {
     const LightSet* lset = &sc->lights;
@@ -216,10 +218,10 @@ static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, M
     float3 x = seg->o + t * seg->d;
     LightSample ls;
     if (!light_sample(lset, l, x, u_light, &ls) || !(max_component(ls.radiance) > 0.0f)) return (float3)(0.0f);
-    // A point light's own position (not x + wi r, rounded), so B decides A's role as A did; a
-    // triangle light's point is rounded differently by A, B and C, which matters only where that
-    // moves a decision across a threshold.
-    float3 y = l->type == LIGHT_POINT ? l->position.xyz : x + ls.wi * ls.distance;
+    // The light point as A computes it (not x + wi r, rounded), so B decides A's role as A did. C
+    // sees a triangle light's point as its ray's hit, rounded otherwise, which matters only where
+    // that moves a decision across a threshold.
+    float3 y = l->type == LIGHT_POINT ? l->position.xyz : light_triangle_point(l, u_light.xy);
     EquiAngular e;
     uint role = tech.eq ? media_eq_role_for(sc, seg, y, &e) : MEDIA_A_NONE;
     if (role == MEDIA_A_ALONE) return (float3)(0.0f);  // A's part
