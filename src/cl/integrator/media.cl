@@ -59,15 +59,6 @@ static inline MediaTechniques media_techniques(__global const RenderParams* p, u
     return t;
 }
 
-// Power heuristic of `self` against two other pdfs (0: not used), safe for huge pdfs.
-static inline float media_power3(float self, float other1, float other2) {
-    if (!(self > 0.0f)) return 0.0f;
-    float m = fmax(self, fmax(other1, other2));
-    if (!isfinite(m)) return self >= m ? 1.0f : 0.0f;
-    float a = self / m, b = other1 / m, c = other2 / m;
-    return a * a / (a * a + b * b + c * c);
-}
-
 // The path's ray through one medium: o + t d, with [a, b] the part where the medium can be
 // nonzero (medium_clip). Kept for the next vertex, whose emission weights need p_eq.
 typedef struct {
@@ -76,55 +67,68 @@ typedef struct {
     uint medium;
     float tau_major;  // the majorant's optical depth over [a, b], or -1 until a decision needs it
     float cv2_major;  // the majorant's squared coefficient of variation over [a, b] (with tau_major)
+    uint depth;       // scattering events before this segment (0: the camera's ray)
 } MediumSegment;
 
 #define MEDIA_EQ_MIN_ANGLE 0.5f  // radians
 #define MEDIA_EQ_THIN_DEPTH 1.0f
-#define MEDIA_EQ_SHARE_DEPTH 4.0f
-// A's pdf counts this many times in its weights against B and C, as if A took that many samples
-// (the power heuristic with sample counts; the weights still sum to one): A's variance is below what
+#define MEDIA_EQ_THICK_DEPTH 4.0f
+// A's pdf counts this many times in its weights against C, as if A took that many samples (the
+// power heuristic with sample counts; the weights still sum to one): A's variance is below what
 // its pdf alone suggests (above). Measured when B still shared A's samples: on the plume with a
 // light inside, mis had 3.6x equi-angular's error at 64 spp with weight 1, 0.99x with 4.
 #define MEDIA_EQ_WEIGHT 4.0f
 
-// A's role for a segment and light point (see the header): what shares the (t, w) it samples.
-#define MEDIA_A_NONE 0u    // A stands aside: B and C
-#define MEDIA_A_ALONE 1u   // B stands aside: A and C
-#define MEDIA_A_SHARED 2u  // A, B and C by the power heuristic
+// A's role for a segment and light point (see the header): which techniques share the (t, w).
+#define MEDIA_A_NONE 0u   // A stands aside: B and C
+#define MEDIA_A_ALONE 1u  // B stands aside: A and C
 
-// The segment's majorant depth and the squared coefficient of variation of the majorant along it,
-// walked the first time a decision needs them and kept in `seg` (an environment-lit medium never
-// needs them).
+// The segment's majorant depth and the squared coefficient of variation of the majorant along it
+// (both complete only below MEDIA_EQ_THICK_DEPTH, where the walk stops: a thick medium costs a
+// few majorant cells, not the whole segment), walked the first time a decision needs them and
+// kept in `seg` (an environment-lit medium never needs them).
 static inline void media_segment_moments(const SceneView* sc, MediumSegment* seg) {
     if (seg->tau_major >= 0.0f) return;
     Medium m = sc->media[seg->medium];
     float tau2;
-    float tau = medium_majorant_depth(sc->medium_density, &m, seg->o, seg->d, seg->a, seg->b, &tau2);
+    float tau = medium_majorant_depth(sc->medium_density, &m, seg->o, seg->d, seg->a, seg->b, MEDIA_EQ_THICK_DEPTH,
+                                      &tau2);
     seg->tau_major = tau;
     seg->cv2_major = tau > 0.0f ? fmax((seg->b - seg->a) * tau2 / (tau * tau) - 1.0f, 0.0f) : INFINITY;
 }
 
 // A's role given e's setup. Outside MIS, A is the only technique for point and triangle lights
-// (B is off) and must always take part. In MIS:
-//  - the segment subtends at least MEDIA_EQ_MIN_ANGLE at the light: A alone where the majorant
-//    depth is below MEDIA_EQ_SHARE_DEPTH, where its pdf (which ignores the transmittance) is close
-//    to the integrand; beyond, the transmittance falls across the segment and B's collisions,
-//    which follow it, share by the power heuristic;
-//  - under the angle, on a thin segment (depth below MEDIA_EQ_THIN_DEPTH), by estimated variance x
-//    cost of the segment's single scattering, with T ~ 1: B collides with probability ~tau (its
-//    shadow ray costs that much) with relative variance peak / tau - 1 (equiangular_peak: how far
-//    1 / r^2 is from flat), so cost x variance is peak - tau; A casts a shadow ray wherever the
-//    density is not 0, with relative variance the squared coefficient of variation of the density
-//    along the segment, estimated by the majorant's, and divided by MEDIA_EQ_WEIGHT (its
-//    stratified samples and marched shadow ray do better than independent ones, as in the
-//    weights; without the division mis took 1.27x as long to its error on the plume with a light
-//    inside, and 0.96x with a far light). So a far light (peak ~ 1) over very uneven thin steam stays with B, whose
-//    collisions follow the density, and a near light or a smooth thin medium takes A;
-//  - else (thick, and a far light's nearly uniform pdf) B.
+// (B is off) and must always take part. In MIS, in this order:
+//  - A stands aside on optically thick segments (majorant depth MEDIA_EQ_THICK_DEPTH or more):
+//    its pdf ignores the transmittance, which falls steeply across them, while B's collisions
+//    follow it (on the plume at 4x density, light inside, single scattering, mis had 2.4-2.8x
+//    delta tracking's relMSE x time with A and B sharing those segments by the power heuristic,
+//    1.0-1.5x with A aside; testing instead whether the light's nearest point lies beyond that
+//    depth left A on too many of them: 2.0-3.0x);
+//  - alone on the camera's own segments (no scattering before) in single scattering (maxdepth 1),
+//    where that segment is the whole estimate: with its stratified t and marched transmittances
+//    A is nearly noise-free along the segment even for a far light, where its pdf is close to
+//    uniform (plume with a far light: 7-10x B's efficiency). With multiple scattering the
+//    higher orders hold most of the noise and A's marches do not pay for a far light (mis took
+//    1.6x delta tracking's time to its error on the plume with a far light, maxdepth 8);
+//  - alone where the segment subtends at least MEDIA_EQ_MIN_ANGLE at the light;
+//  - on a thin segment (depth below MEDIA_EQ_THIN_DEPTH), by estimated variance x cost of the
+//    segment's single scattering, with T ~ 1: B collides with probability ~tau (its shadow ray
+//    costs that much) with relative variance peak / tau - 1 (equiangular_peak: how far 1 / r^2
+//    is from flat), so cost x variance is peak - tau; A casts a shadow ray wherever the density
+//    is not 0, with relative variance the squared coefficient of variation of the density along
+//    the segment, estimated by the majorant's, and divided by MEDIA_EQ_WEIGHT (its stratified
+//    samples and marched shadow ray do better than independent ones, as in the weights; without
+//    the division mis took 1.27x as long to its error on the plume with a light inside, and 0.96x
+//    with a far light). So a far light (peak ~ 1) over very uneven thin steam stays with B,
+//    whose collisions follow the density, and a near light or a smooth thin medium takes A;
+//  - else (a far light's nearly uniform pdf over a segment neither thin nor thick) B.
 static inline uint media_eq_role(const SceneView* sc, MediumSegment* seg, const EquiAngular* e) {
     if (sc->params->media_sampling != MEDIA_SAMPLING_MIS) return MEDIA_A_ALONE;
     media_segment_moments(sc, seg);
-    if (e->theta_d >= MEDIA_EQ_MIN_ANGLE) return seg->tau_major < MEDIA_EQ_SHARE_DEPTH ? MEDIA_A_ALONE : MEDIA_A_SHARED;
+    if (!(seg->tau_major < MEDIA_EQ_THICK_DEPTH)) return MEDIA_A_NONE;
+    if (seg->depth == 0u && sc->params->max_depth == 1u) return MEDIA_A_ALONE;
+    if (e->theta_d >= MEDIA_EQ_MIN_ANGLE) return MEDIA_A_ALONE;
     if (!(seg->tau_major < MEDIA_EQ_THIN_DEPTH)) return MEDIA_A_NONE;
     float gain = equiangular_peak(e) - seg->tau_major;
     return seg->cv2_major < MEDIA_EQ_WEIGHT * gain ? MEDIA_A_ALONE : MEDIA_A_NONE;
@@ -187,18 +191,18 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     }
     if (!(max_component(radiance_over) > 0.0f)) return (float3)(0.0f);
     float f = phase_eval(-seg->d, wi, m->g);
-    // Against C, and against B where they share; alone, a point light (no C) has weight 1 and
-    // needs no distance pdf.
-    bool with_phase = tech.phase && !point, with_dist = role == MEDIA_A_SHARED && tech.dist;
-    float p_dist = (with_phase || with_dist) ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
-    float w = media_power3(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, with_phase ? p_dist * f : 0.0f,
-                           with_dist ? p_dist * light_pdf : 0.0f);
+    // Against C only (B stands aside); a point light has no C: weight 1, no distance pdf.
+    bool with_phase = tech.phase && !point;
+    float p_dist = with_phase ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
+    float w = power_heuristic(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, p_dist * f);
     if (!(w > 0.0f)) return (float3)(0.0f);
     // Where A takes part by the thin rule, its camera segment is cheaper by ratio tracking (less
     // than one tentative collision on average there) than by a march over it; its shadow ray,
     // whose depth is not known, keeps the march (with ratio tracking there mis had 1.25x
     // equi-angular's relMSE x time on the plume with a light inside, at 256 spp; 1.01x with it).
-    bool march_camera = sc->params->media_sampling != MEDIA_SAMPLING_MIS || e.theta_d >= MEDIA_EQ_MIN_ANGLE;
+    bool thin_rule = sc->params->media_sampling == MEDIA_SAMPLING_MIS && e.theta_d < MEDIA_EQ_MIN_ANGLE &&
+                     !(seg->depth == 0u && sc->params->max_depth == 1u);
+    bool march_camera = !thin_rule;
     Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
     float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, march_camera, &camera_rng);
@@ -228,14 +232,7 @@ static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, M
     float f = phase_eval(-seg->d, ls.wi, m->g);
     float light_pdf = l->select_pdf * ls.pdf;
     bool with_phase = tech.phase && !ls.is_delta;
-    float w;
-    if (role == MEDIA_A_NONE) {
-        w = media_power3(light_pdf, with_phase ? f : 0.0f, 0.0f);  // against C: p_dist cancels
-    } else {
-        float p_dist = medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t);
-        w = media_power3(p_dist * light_pdf, MEDIA_EQ_WEIGHT * equiangular_pdf(&e, t) * light_pdf,
-                         with_phase ? p_dist * f : 0.0f);
-    }
+    float w = power_heuristic(light_pdf, with_phase ? f : 0.0f);  // against C: p_dist cancels
     if (!(w > 0.0f)) return (float3)(0.0f);
     float3 T = scene_transmittance(sc, x, ls.wi, ls.distance, seg->medium, false, shadow_rng, rays);
     return T * ls.radiance * (f * w / light_pdf);
@@ -249,12 +246,10 @@ static inline float media_phase_hit_weight(const SceneView* sc, __global const L
     if (!tech.phase) return 0.0f;
     EquiAngular e;
     uint role = tech.eq ? media_eq_role_for(sc, seg, y, &e) : MEDIA_A_NONE;
-    if (role == MEDIA_A_NONE) return media_power3(phase_pdf, tech.dist ? light_pdf : 0.0f, 0.0f);  // p_dist cancels
-    Medium m = sc->media[seg->medium];
+    if (role == MEDIA_A_NONE) return power_heuristic(phase_pdf, tech.dist ? light_pdf : 0.0f);  // p_dist cancels
+    Medium m = sc->media[seg->medium];  // against A alone
     float p_dist = medium_distance_pdf(sc->medium_density, &m, seg->o, seg->d, t);
-    bool with_dist = role == MEDIA_A_SHARED && tech.dist;
-    return media_power3(p_dist * phase_pdf, MEDIA_EQ_WEIGHT * equiangular_pdf(&e, t) * light_pdf,
-                        with_dist ? p_dist * light_pdf : 0.0f);
+    return power_heuristic(p_dist * phase_pdf, MEDIA_EQ_WEIGHT * equiangular_pdf(&e, t) * light_pdf);
 }
 
 #endif

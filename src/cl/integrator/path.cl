@@ -74,6 +74,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
             seg.o = ray.o;
             seg.d = ray.d;
             seg.medium = medium;
+            seg.depth = depth;
             rng->dim = RNG_CAMERA_DIMS + vertex * RNG_DIMS_PER_BOUNCE + 11u;  // past the vertex's own
             if (medium_clip(&med, ray.o, ray.d, t_hit, &seg.a, &seg.b)) {
                 seg.tau_major = -1.0f;  // walked when a decision needs it (media_segment_moments)

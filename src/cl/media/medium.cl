@@ -233,9 +233,10 @@ static inline bool majorant_walk_next(__global const float* density, const Mediu
 // The majorant's optical depth over [ta, tb] of the ray (an upper bound of the true one; no
 // density lookups), and in *depth2 the integral of the majorant's square: deterministic, properties
 // of the segment. depth2 (tb - ta) / depth^2 - 1 is the squared coefficient of variation of the
-// majorant along the segment, 0 for a homogeneous medium.
+// majorant along the segment, 0 for a homogeneous medium. The walk stops once the depth reaches
+// `limit` (then both are partial sums: the depth is known to be at least `limit`).
 static inline float medium_majorant_depth(__global const float* density, const Medium* m, float3 o, float3 d,
-                                          float ta, float tb, float* depth2) {
+                                          float ta, float tb, float limit, float* depth2) {
     if (m->type != MEDIUM_GRID) {
         float mu = max_component(m->sigma_a.xyz + m->sigma_s.xyz);
         *depth2 = mu * mu * (tb - ta);
@@ -244,7 +245,7 @@ static inline float medium_majorant_depth(__global const float* density, const M
     GridRay g = medium_grid_ray(m, o, d);
     MajorantWalk walk = majorant_walk_start(m, &g, ta, tb);
     float ca, cb, mu, tau = 0.0f, tau2 = 0.0f;
-    while (majorant_walk_next(density, m, &walk, &ca, &cb, &mu)) {
+    while (tau < limit && majorant_walk_next(density, m, &walk, &ca, &cb, &mu)) {
         tau += mu * (cb - ca);
         tau2 += mu * mu * (cb - ca);
     }
