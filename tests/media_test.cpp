@@ -122,8 +122,9 @@ TEST(Media, SingleScatteringFromPointLightMatchesReference) {
     }
 }
 
-// A far light (the segment subtends 0.4 rad at it): in mis, equi-angular sampling stands aside
-// there (media_eq_role); every technique must still match the reference.
+// A far light (the segment subtends 0.4 rad at it): in mis, single scattering, equi-angular
+// sampling takes the camera's segment even so (media_eq_role; at maxdepth 2 and more it would
+// stand aside, as in MisSplitAgreesWithDelta...); every technique must match the reference.
 TEST(Media, SingleScatteringFromFarPointLightMatchesReference) {
     const float L = 4.0f, sigmaT = 0.5f, sigmaS = 0.35f;
     const glm::vec3 c(10.0f, 2.0f, 0.0f);
@@ -138,9 +139,8 @@ TEST(Media, SingleScatteringFromTriangleLightMatchesReference) {
     // A one-sided triangle beside the ray, emitting toward it (toward -x), and its reference.
     const glm::vec3 p0(0.8f, 0.8f, -0.5f), p1(0.8f, 2.0f, -0.3f), p2(0.8f, 1.2f, 0.6f);
     uint32_t seed = 100;
-    // (g, sigma_t): majorant depth 2 along the ray (A alone in mis), and 5 (beyond
-    // MEDIA_EQ_SHARE_DEPTH: A, B and C share by the power heuristic; B dropping its share there
-    // is 16 standard errors off).
+    // (g, sigma_t): majorant depth 2 along the ray (A and C in mis, B aside), and 5 (beyond
+    // MEDIA_EQ_THICK_DEPTH: B and C, A aside).
     for (glm::vec2 c : {glm::vec2(0.0f, 0.5f), glm::vec2(0.8f, 0.5f), glm::vec2(0.3f, 1.25f)}) {
         const float g = c.x, sigmaT = c.y, sigmaS = 0.7f * sigmaT;
         reference::TriangleLightSetup ref;
@@ -413,6 +413,16 @@ TEST(Media, WhiteFurnaceInGridMediumIsOne) {
     }
 }
 
+// One render of `s` per technique of kTechniques (mis with both BSDF and light sampling), appended
+// to imgs and names, seeds counting up from `seed`.
+void renderEveryTechnique(const Scene& s, int spp, uint32_t& seed, std::vector<Image>& imgs,
+                          std::vector<std::string>& names) {
+    for (uint32_t t : kTechniques) {
+        imgs.push_back(render(s, spp, seed++, MIS_BOTH, t));
+        names.push_back(techniqueName(t));
+    }
+}
+
 // Renders of one scene by different techniques: every image's per-channel standard error below
 // `max_se` of its mean (so the comparison resolves a difference of 4.5 x sqrt(2) x max_se: 6.4%
 // at 1%), and every pair's means within 4.5 standard errors of their difference, per channel.
@@ -489,10 +499,7 @@ AttributeEnd
     std::vector<Image> imgs;
     std::vector<std::string> names;
     uint32_t seed = 1000;
-    for (uint32_t t : kTechniques) {
-        imgs.push_back(render(s, 1024, seed++, MIS_BOTH, t));
-        names.push_back(techniqueName(t));
-    }
+    renderEveryTechnique(s, 1024, seed, imgs, names);
     // mis with each transmittance estimator everywhere (the default mixes them).
     for (int tr : {(int)TRANSMITTANCE_SERIES, (int)TRANSMITTANCE_RATIO}) {
         imgs.push_back(render(s, 1024, seed++, MIS_BOTH, MEDIA_SAMPLING_MIS, tr));
@@ -502,18 +509,18 @@ AttributeEnd
 }
 
 // The rule that splits the work between equi-angular sampling (A) and collision next-event
-// estimation (B) in mis (media_eq_role in integrator/media.cl): A alone, B alone, or both by the
-// power heuristic, by the segment's angle at the light, its majorant depth and, on thin segments,
-// by estimated variance x cost (equiangular_peak against the majorant's variation). A 12^3 grid
+// estimation (B) in mis (media_eq_role in integrator/media.cl): one of the two per segment and
+// light point, by the segment's majorant depth, its angle at the light and, on thin segments, by
+// estimated variance x cost (equiangular_peak against the majorant's variation). A 12^3 grid
 // (3 majorant cells per axis) holds a dense ball (majorant depth ~6 through it) beside a faint
-// uniform haze, lit by a point light beside the ball (large angles: shared through the ball, A
-// alone elsewhere), a far point light (small angles: B on thick segments, the thin rule on the
-// haze and the ball's rim) and a triangle light (A against phase sampling), single scattering.
-// If the techniques disagreed about which one owns a light point and a distance, mis would count
-// that light twice or not at all: B dropping its share where they share is 4.5% low here (7.7
-// standard errors of the difference at 8192 spp). The thin branch carries little light in that
-// scene, so a second one holds only a thin haze and the far light. mis must agree with delta
-// tracking and with equi-angular alone (expectImagesAgree).
+// uniform haze, lit by a point light beside the ball (large angles: A, except through the ball),
+// a far point light (small angles: B on thick segments, the thin rule on the haze and the ball's
+// rim) and a triangle light (A against phase sampling); maxdepth 2, so the camera's segments go
+// through these rules too (in single scattering A takes every camera segment short of thick;
+// the reference tests above hold that case). If the techniques disagreed about which one owns a
+// light point and a distance, mis would count that light twice or not at all. The thin branch
+// carries little light in that scene, so a second one holds only a thin haze and the far light.
+// mis must agree with delta tracking and with equi-angular alone (expectImagesAgree).
 TEST(Media, MisSplitAgreesWithDeltaOnAThinCloudWithNearAndFarLights) {
     const int n = 12;
     std::string density;
@@ -532,7 +539,7 @@ MakeNamedMedium "cloud" "string type" "uniformgrid" "rgb sigma_a" [0.05 0.1 0.2]
 LookAt 0 -3 0.3  0 0 0  0 0 1
 Camera "perspective" "float fov" 30
 Film "rgb" "integer xresolution" 32 "integer yresolution" 32
-Integrator "volpath" "integer maxdepth" 1
+Integrator "volpath" "integer maxdepth" 2
 WorldBegin
 LightSource "point" "rgb I" [1 1 1] "point3 from" [0.9 -0.5 0.3]
 LightSource "point" "rgb I" [100 100 100] "point3 from" [-6 -4 5]
@@ -551,10 +558,7 @@ AttributeEnd
     std::vector<Image> imgs;
     std::vector<std::string> names;
     uint32_t seed = 1700;
-    for (uint32_t t : kTechniques) {
-        imgs.push_back(render(s, 8192, seed++, MIS_BOTH, t));
-        names.push_back(techniqueName(t));
-    }
+    renderEveryTechnique(s, 8192, seed, imgs, names);
     expectImagesAgree(imgs, names, 0.005);
 
     // The thin branch alone: a faint, nearly uniform haze in the same grid (majorant depth up to
@@ -570,7 +574,8 @@ AttributeEnd
     hazeScene.erase(tri, hazeScene.find("AttributeEnd\n", tri) + 13 - tri);
     Scene h = parseSceneString(hazeScene, "haze.pbrt");
     imgs.clear();
-    for (uint32_t t : kTechniques) imgs.push_back(render(h, 2048, seed++, MIS_BOTH, t));
+    names.clear();
+    renderEveryTechnique(h, 2048, seed, imgs, names);
     expectImagesAgree(imgs, names, 0.01);
 }
 

@@ -8,11 +8,10 @@
 //   A: p_eq(t | y) p_light(w),  B: p_dist(t) p_light(w),  C: p_dist(t) p_phase(w),
 // with p_light in solid angle at x(t) (selection included) and p_dist medium_distance_pdf. Which
 // techniques share a (t, w) depends on A's role for the segment and light point (media_eq_role):
-// where A stands aside, B and C; where A is alone, A and C (B stands aside); where they share, all
-// three, by the power heuristic. Each technique weighs its own samples by the same rule, so the
-// weights sum to one at every (t, w) and the sum is unbiased, though A and B/C sample t
-// independently. The path continues from B/C's collision (Cycles does the same);
-// params->media_sampling picks the set:
+// where A takes part, A and C (B stands aside); elsewhere B and C; by the power heuristic. Each
+// technique weighs its own samples by the same rule, so the weights sum to one at every (t, w)
+// and the sum is unbiased, though A and B/C sample t independently. The path continues from
+// B/C's collision (Cycles does the same); params->media_sampling picks the set:
 //   DELTA: B, C (pbrt-v4, Mitsuba 3);  EQUIANGULAR: A, C for point and triangle lights, B, C for
 //   the others (infinite and distant lights cannot be equi-angular sampled);  MIS: A, B, C;
 //   MARCH: as EQUIANGULAR, with ray-marched transmittances (biased; for charts of that bias).
@@ -21,20 +20,18 @@
 // (ratio tracking on the camera segment where A takes part by the thin rule, below) and ratio
 // tracking on every other shadow ray; ratio tracking everywhere for DELTA.
 // params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
-// (BSDF only), as on surfaces. In MIS (media_eq_role), A takes part where the segment subtends at
-// least MEDIA_EQ_MIN_ANGLE at the light point, alone unless the segment is optically thick, or
-// where it is optically thin and A's estimated variance x cost is below B's: in a thick medium a
-// far light's equi-angular pdf is nearly uniform, no better than distance sampling, and A's
-// shadow ray is pure cost; on a thin segment distance sampling rarely collides, which makes A the
-// better technique for a near light or a uniform medium, while for a far light over heterogeneous
-// steam B's collisions, which follow the density, cost less for their noise (with A on every thin
-// segment, mis took 1.7x delta's time to its error with a far light). The rule depends only on
-// the segment and the light point, which every technique knows, so the weights still sum to one.
-// Why A goes alone where it can: its samples are stratified by the sampler and its
+// (BSDF only), as on surfaces. In MIS, A takes part (media_eq_role) on segments that are not
+// optically thick, where they subtend at least MEDIA_EQ_MIN_ANGLE at the light point, on the
+// camera's own segments in single scattering, and on optically thin segments where A's estimated
+// variance x cost is below B's. The rule depends only on the segment and the light point (and
+// the render's maxdepth), which every technique knows, so the weights still sum to one.
+// Why A goes alone where it takes part: its samples are stratified by the sampler and its
 // transmittances marched, so where A is good it is better than its pdf says, and B (delta
 // tracking, ratio-tracked shadow rays) mixed in by the power heuristic only added noise and a
 // shadow ray: on the plume with a light inside, mis had 1.25x equi-angular's relMSE x time with B
-// sharing everywhere (MEDIA_EQ_WEIGHT 4), 1.07x with B aside (bench/media).
+// sharing everywhere (MEDIA_EQ_WEIGHT 4), 1.07x with B aside (bench/media). Where A is poor
+// (thick segments; a far light over segments that are neither thin nor the whole estimate) B
+// alone did better than the two mixed.
 #ifndef KETTLE_INTEGRATOR_MEDIA_CL
 #define KETTLE_INTEGRATOR_MEDIA_CL
 
