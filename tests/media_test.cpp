@@ -563,8 +563,8 @@ AttributeEnd
 
     // The thin branch alone: a faint, nearly uniform haze in the same grid (majorant depth up to
     // 0.56 through the box), lit only by the far point light (the segments subtend under 0.2 rad
-    // at it), so A takes nearly every segment by the thin rule (B also estimating them is twice
-    // the light: 450-630 standard errors off).
+    // at it), so A takes nearly every segment by the thin rule (B also estimating them made this
+    // test fail by up to 630 standard errors at maxdepth 1, 570 at maxdepth 2).
     std::string haze;
     for (int i = 0; i < n * n * n; ++i) haze += (i % 7 == 0 ? "0.3 " : "0.2 ");
     std::string hazeScene = scene;

@@ -68,8 +68,8 @@ typedef struct {
 } MediumSegment;
 
 #define MEDIA_EQ_MIN_ANGLE 0.5f  // radians
-#define MEDIA_EQ_THIN_DEPTH 1.0f
-#define MEDIA_EQ_THICK_DEPTH 4.0f
+#define MEDIA_EQ_THIN_DEPTH 1.0f   // at most MEDIA_EQ_THICK_DEPTH: the thin rule needs the whole walk
+#define MEDIA_EQ_THICK_DEPTH 4.0f  // where media_segment_moments stops walking
 // A's pdf counts this many times in its weights against C, as if A took that many samples (the
 // power heuristic with sample counts; the weights still sum to one): A's variance is below what
 // its pdf alone suggests (above). Measured when B still shared A's samples: on the plume with a
@@ -79,6 +79,7 @@ typedef struct {
 // A's role for a segment and light point (see the header): which techniques share the (t, w).
 #define MEDIA_A_NONE 0u   // A stands aside: B and C
 #define MEDIA_A_ALONE 1u  // B stands aside: A and C
+#define MEDIA_A_THIN 2u   // as MEDIA_A_ALONE, taken by the thin rule (A's camera segment ratio tracked)
 
 // The segment's majorant depth and the squared coefficient of variation of the majorant along it
 // (both complete only below MEDIA_EQ_THICK_DEPTH, where the walk stops: a thick medium costs a
@@ -128,7 +129,7 @@ static inline uint media_eq_role(const SceneView* sc, MediumSegment* seg, const 
     if (e->theta_d >= MEDIA_EQ_MIN_ANGLE) return MEDIA_A_ALONE;
     if (!(seg->tau_major < MEDIA_EQ_THIN_DEPTH)) return MEDIA_A_NONE;
     float gain = equiangular_peak(e) - seg->tau_major;
-    return seg->cv2_major < MEDIA_EQ_WEIGHT * gain ? MEDIA_A_ALONE : MEDIA_A_NONE;
+    return seg->cv2_major < MEDIA_EQ_WEIGHT * gain ? MEDIA_A_THIN : MEDIA_A_NONE;
 }
 
 // A's role with light point y on `seg` (its setup in *e): none where A cannot sample.
@@ -140,7 +141,7 @@ static inline uint media_eq_role_for(const SceneView* sc, MediumSegment* seg, fl
 // Technique A on the segment at path vertex `vertex`: the light scattered toward -d, to be
 // multiplied by the path throughput at o. Its bounce dimensions start at rng->dim (light
 // selection, light point, t); it draws only those it uses and starts its transmittance streams
-// only once it has a sample: where A stands aside (a far light in MIS) it costs a light selection,
+// only once it has a sample: where A stands aside (in MIS) it costs a light selection,
 // a setup (and a light-point draw for a triangle light) and at most one walk of the segment's
 // majorant cells (shared with B's decisions).
 static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m, MediumSegment* seg, Rng* rng,
@@ -197,9 +198,7 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     // than one tentative collision on average there) than by a march over it; its shadow ray,
     // whose depth is not known, keeps the march (with ratio tracking there mis had 1.25x
     // equi-angular's relMSE x time on the plume with a light inside, at 256 spp; 1.01x with it).
-    bool thin_rule = sc->params->media_sampling == MEDIA_SAMPLING_MIS && e.theta_d < MEDIA_EQ_MIN_ANGLE &&
-                     !(seg->depth == 0u && sc->params->max_depth == 1u);
-    bool march_camera = !thin_rule;
+    bool march_camera = role != MEDIA_A_THIN;
     Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
     float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, march_camera, &camera_rng);
@@ -225,7 +224,7 @@ static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, M
     float3 y = l->type == LIGHT_POINT ? l->position.xyz : light_triangle_point(l, u_light.xy);
     EquiAngular e;
     uint role = tech.eq ? media_eq_role_for(sc, seg, y, &e) : MEDIA_A_NONE;
-    if (role == MEDIA_A_ALONE) return (float3)(0.0f);  // A's part
+    if (role != MEDIA_A_NONE) return (float3)(0.0f);  // A's part
     float f = phase_eval(-seg->d, ls.wi, m->g);
     float light_pdf = l->select_pdf * ls.pdf;
     bool with_phase = tech.phase && !ls.is_delta;
