@@ -413,6 +413,18 @@ TEST(Media, WhiteFurnaceInGridMediumIsOne) {
     }
 }
 
+// pbrt text of an interface box [-h, h]^3 whose inside is `medium` (outside: none), faces outward.
+std::string interfaceBox(const std::string& medium, float h) {
+    std::string p;
+    for (int i = 0; i < 8; ++i)  // corners: bottom face counter-clockwise, then the top face
+        for (float c : {(i & 3) == 1 || (i & 3) == 2 ? h : -h, (i & 3) >= 2 ? h : -h, i >= 4 ? h : -h})
+            p += std::to_string(c) + " ";
+    return "AttributeBegin\nMediumInterface \"" + medium + "\" \"\"\nMaterial \"interface\"\n"
+           "Shape \"trianglemesh\" \"point3 P\" [" + p + "]\n"
+           "    \"integer indices\" [0 2 1 0 3 2  4 5 6 4 6 7  0 1 5 0 5 4  1 2 6 1 6 5  2 3 7 2 7 6  3 0 4 3 4 7]\n"
+           "AttributeEnd\n";
+}
+
 // One render of `s` per technique of kTechniques (mis with both BSDF and light sampling), appended
 // to imgs and names, seeds counting up from `seed`.
 void renderEveryTechnique(const Scene& s, int spp, uint32_t& seed, std::vector<Image>& imgs,
@@ -470,12 +482,7 @@ AttributeBegin
 AreaLightSource "diffuse" "rgb L" [4 3 2]
 Shape "trianglemesh" "point3 P" [-3 -1 3.5  -3 1 3.5  -2.5 0 2.2] "integer indices" [0 1 2]
 AttributeEnd
-AttributeBegin
-MediumInterface "fog" ""
-Material "interface"
-Shape "trianglemesh" "point3 P" [-2 -2 -2  2 -2 -2  2 2 -2  -2 2 -2  -2 -2 2  2 -2 2  2 2 2  -2 2 2]
-    "integer indices" [0 2 1 0 3 2  4 5 6 4 6 7  0 1 5 0 5 4  1 2 6 1 6 5  2 3 7 2 7 6  3 0 4 3 4 7]
-AttributeEnd
+)" + interfaceBox("fog", 2.0f) + R"(
 MediumInterface "fog" "fog"
 Material "diffuse" "rgb reflectance" [0.6 0.5 0.4]
 Shape "trianglemesh" "point3 P" [-1.9 -1.9 -0.5  1.9 -1.9 -0.5  1.9 1.9 -0.5  -1.9 1.9 -0.5] "integer indices" [0 1 2 0 2 3]
@@ -547,13 +554,7 @@ AttributeBegin
 AreaLightSource "diffuse" "rgb L" [3 3 3]
 Shape "trianglemesh" "point3 P" [-1.5 1 -1  -1.5 1 1  -1.2 -0.5 0] "integer indices" [0 1 2]
 AttributeEnd
-AttributeBegin
-MediumInterface "cloud" ""
-Material "interface"
-Shape "trianglemesh" "point3 P" [-0.7 -0.7 -0.7  0.7 -0.7 -0.7  0.7 0.7 -0.7  -0.7 0.7 -0.7  -0.7 -0.7 0.7  0.7 -0.7 0.7  0.7 0.7 0.7  -0.7 0.7 0.7]
-    "integer indices" [0 2 1 0 3 2  4 5 6 4 6 7  0 1 5 0 5 4  1 2 6 1 6 5  2 3 7 2 7 6  3 0 4 3 4 7]
-AttributeEnd
-)";
+)" + interfaceBox("cloud", 0.7f);
     Scene s = parseSceneString(scene, "thin-cloud.pbrt");
     std::vector<Image> imgs;
     std::vector<std::string> names;
