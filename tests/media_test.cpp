@@ -516,19 +516,20 @@ AttributeEnd
 }
 
 // The rule that splits the work between equi-angular sampling (A) and collision next-event
-// estimation (B) in mis (media_eq_role in integrator/media.cl): one of the two per segment and
-// light point, by the segment's majorant depth, its angle at the light and, on thin segments, by
-// estimated variance x cost (equiangular_peak against the majorant's variation). A 12^3 grid
-// (3 majorant cells per axis) holds a dense ball (majorant depth ~6 through it) beside a faint
-// uniform haze, lit by a point light beside the ball (large angles: A, except through the ball),
-// a far point light (small angles: B on thick segments, the thin rule on the haze and the ball's
-// rim) and a triangle light (A against phase sampling); maxdepth 2, so the camera's segments go
-// through these rules too (in single scattering A takes every camera segment short of thick;
-// the reference tests above hold that case). If the techniques disagreed about which one owns a
-// light point and a distance, mis would count that light twice or not at all. The thin branch
-// carries little light in that scene, so a second one holds only a thin haze and the far light.
+// estimation (B) in mis (media_eq_takes_part in integrator/media.cl): per segment and light point
+// A takes part or not, by the segment's angle at the light, and its part of the segment ends at
+// majorant depth 4, where B takes over. A 12^3 grid (3 majorant cells per axis) holds a dense
+// ball (majorant depth ~6 through it) beside a faint uniform haze, lit by a point light beside
+// the ball (large angles: A, up to depth 4 through the ball), a far point light (small angles:
+// B) and a triangle light (A against phase sampling); maxdepth 2, so the camera's segments go
+// through these rules too (in single scattering A takes every camera segment; the reference
+// tests above hold that case). If the techniques disagreed about which one owns a light point
+// and a distance, mis would count that light twice or not at all. In that scene little light
+// lies beyond A's part, so a second one makes that part short: one dense voxel in each majorant
+// cell over a faint haze (the majorant reaches depth 4 within 0.1 of the grid's face, the true
+// depth through the grid is about 0.5), with the near light just outside that face.
 // mis must agree with delta tracking and with equi-angular alone (expectImagesAgree).
-TEST(Media, MisSplitAgreesWithDeltaOnAThinCloudWithNearAndFarLights) {
+TEST(Media, MisSplitAgreesWithDeltaOnACloudWithNearAndFarLights) {
     const int n = 12;
     std::string density;
     for (int z = 0; z < n; ++z)
@@ -562,22 +563,20 @@ AttributeEnd
     renderEveryTechnique(s, 8192, seed, imgs, names);
     expectImagesAgree(imgs, names, 0.005);
 
-    // The thin branch alone: a faint, nearly uniform haze in the same grid (majorant depth up to
-    // 0.56 through the box), lit only by the far point light (the segments subtend under 0.2 rad
-    // at it), so A takes nearly every segment by the thin rule (B also estimating them made this
-    // test fail by up to 630 standard errors at maxdepth 1, 570 at maxdepth 2).
-    std::string haze;
-    for (int i = 0; i < n * n * n; ++i) haze += (i % 7 == 0 ? "0.3 " : "0.2 ");
+    // A's part cut short (B standing aside beyond it too fails the test by 5.4-6.9 standard
+    // errors: about 3% of the light is missing).
+    std::string spiky;
+    for (int z = 0; z < n; ++z)
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x) spiky += (x % 4 == 1 && y % 4 == 1 && z % 4 == 1) ? "12 " : "0.2 ";
     std::string hazeScene = scene;
-    hazeScene.replace(hazeScene.find(density), density.size(), haze);
-    hazeScene.replace(hazeScene.find("LightSource \"point\" \"rgb I\" [1 1 1]"), 0, "# ");
-    size_t tri = hazeScene.find("AttributeBegin\nAreaLightSource");
-    hazeScene.erase(tri, hazeScene.find("AttributeEnd\n", tri) + 13 - tri);
+    hazeScene.replace(hazeScene.find(density), density.size(), spiky);
+    hazeScene.replace(hazeScene.find("[0.9 -0.5 0.3]"), 14, "[0.1 -0.65 0.1]");
     Scene h = parseSceneString(hazeScene, "haze.pbrt");
     imgs.clear();
     names.clear();
-    renderEveryTechnique(h, 2048, seed, imgs, names);
-    expectImagesAgree(imgs, names, 0.01);
+    renderEveryTechnique(h, 4096, seed, imgs, names);
+    expectImagesAgree(imgs, names, 0.015);  // delta tracking's collisions near the light: SE ~1.2%
 }
 
 // Where the methods fail: a point light exactly on the pixels' ray (D = 0 inside the segment,

@@ -7,31 +7,28 @@
 // Their pdfs at a sample (t, w toward light point y) are
 //   A: p_eq(t | y) p_light(w),  B: p_dist(t) p_light(w),  C: p_dist(t) p_phase(w),
 // with p_light in solid angle at x(t) (selection included) and p_dist medium_distance_pdf. Which
-// techniques share a (t, w) depends on A's role for the segment and light point (media_eq_role):
-// where A takes part, A and C (B stands aside); elsewhere B and C; by the power heuristic. Each
-// technique weighs its own samples by the same rule, so the weights sum to one at every (t, w)
-// and the sum is unbiased, though A and B/C sample t independently. The path continues from
-// B/C's collision (Cycles does the same); params->media_sampling picks the set:
+// techniques share a (t, w) depends on whether A takes part for the segment and light point
+// (media_eq_takes_part), and on its part of the segment: A and C (B stands aside) on A's part,
+// B and C elsewhere; by the power heuristic. Each technique weighs its own samples by the same
+// rule, so the weights sum to one at every (t, w) and the sum is unbiased, though A and B/C
+// sample t independently. The path continues from B/C's collision (Cycles does the same);
+// params->media_sampling picks the set:
 //   DELTA: B, C (pbrt-v4, Mitsuba 3);  EQUIANGULAR: A, C for point and triangle lights, B, C for
 //   the others (infinite and distant lights cannot be equi-angular sampled);  MIS: A, B, C;
 //   MARCH: as EQUIANGULAR, with ray-marched transmittances (biased; for charts of that bias).
 // Transmittances come from params->transmittance: by default (TRANSMITTANCE_MIXED, MIS and
-// EQUIANGULAR) the unbiased ray march of media/medium.cl on A's camera segment and shadow ray
-// (ratio tracking on the camera segment where A takes part by the thin rule, below) and ratio
-// tracking on every other shadow ray; ratio tracking everywhere for DELTA.
+// EQUIANGULAR) the unbiased ray march of media/medium.cl on A's camera segment and shadow ray in
+// single scattering, ratio tracking everywhere else; ratio tracking everywhere for DELTA.
 // params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
-// (BSDF only), as on surfaces. In MIS, A takes part (media_eq_role) on segments that are not
-// optically thick, where they subtend at least MEDIA_EQ_MIN_ANGLE at the light point, on the
-// camera's own segments in single scattering, and on optically thin segments where A's estimated
-// variance x cost is below B's. The rule depends only on the segment and the light point (and
-// the render's maxdepth), which every technique knows, so the weights still sum to one.
-// Why A goes alone where it takes part: its samples are stratified by the sampler and its
-// transmittances marched, so where A is good it is better than its pdf says, and B (delta
-// tracking, ratio-tracked shadow rays) mixed in by the power heuristic only added noise and a
-// shadow ray: on the plume with a light inside, mis had 1.25x equi-angular's relMSE x time with B
-// sharing everywhere (MEDIA_EQ_WEIGHT 4), 1.07x with B aside (bench/media). Where A is poor
-// (thick segments; a far light over segments that are neither thin nor the whole estimate) B
-// alone did better than the two mixed.
+// (BSDF only), as on surfaces. In MIS, A takes part on segments that subtend at least
+// MEDIA_EQ_MIN_ANGLE at the light point and on the camera's own segments in single scattering,
+// each up to majorant depth MEDIA_EQ_DEPTH (media_eq_takes_part has the measurements).
+// Why A goes alone where it takes part: its samples are stratified by the sampler, so where A is
+// good it is better than its pdf says, and B (delta tracking, ratio-tracked shadow rays) mixed in
+// by the power heuristic only added noise and a shadow ray: on the plume with a light inside, mis
+// had 1.25x equi-angular's relMSE x time with B sharing everywhere (MEDIA_EQ_WEIGHT 4), 1.07x
+// with B aside (bench/media). Where A is poor (beyond a thick stretch; a far light) B alone did
+// better than the two mixed.
 #ifndef KETTLE_INTEGRATOR_MEDIA_CL
 #define KETTLE_INTEGRATOR_MEDIA_CL
 
@@ -62,80 +59,65 @@ typedef struct {
     float3 o, d;
     float a, b;
     uint medium;
-    float tau_major;  // the majorant's optical depth over [a, b], or -1 until a decision needs it
-    float cv2_major;  // the majorant's squared coefficient of variation over [a, b] (with tau_major)
-    uint depth;       // scattering events before this segment (0: the camera's ray)
+    float b_eq;  // the end of A's part: where the majorant depth from a reaches MEDIA_EQ_DEPTH (b
+                 // if it does not), or -1 until a decision needs it (media_segment_eq_end)
+    uint depth;  // scattering events before this segment (0: the camera's ray)
 } MediumSegment;
 
 #define MEDIA_EQ_MIN_ANGLE 0.5f  // radians
-#define MEDIA_EQ_THIN_DEPTH 1.0f   // at most MEDIA_EQ_THICK_DEPTH: the thin rule needs the whole walk
-#define MEDIA_EQ_THICK_DEPTH 4.0f  // where media_segment_moments stops walking
+#define MEDIA_EQ_DEPTH 4.0f      // majorant optical depth: the longest stretch A takes of a segment
 // A's pdf counts this many times in its weights against C, as if A took that many samples (the
 // power heuristic with sample counts; the weights still sum to one): A's variance is below what
 // its pdf alone suggests (above). Measured when B still shared A's samples: on the plume with a
 // light inside, mis had 3.6x equi-angular's error at 64 spp with weight 1, 0.99x with 4.
 #define MEDIA_EQ_WEIGHT 4.0f
 
-// A's role for a segment and light point (see the header): which techniques share the (t, w).
-#define MEDIA_A_NONE 0u   // A stands aside: B and C
-#define MEDIA_A_ALONE 1u  // B stands aside: A and C
-#define MEDIA_A_THIN 2u   // as MEDIA_A_ALONE, taken by the thin rule (A's camera segment ratio tracked)
-
-// The segment's majorant depth and the squared coefficient of variation of the majorant along it
-// (both complete only below MEDIA_EQ_THICK_DEPTH, where the walk stops: a thick medium costs a
-// few majorant cells, not the whole segment), walked the first time a decision needs them and
-// kept in `seg` (an environment-lit medium never needs them).
-static inline void media_segment_moments(const SceneView* sc, MediumSegment* seg) {
-    if (seg->tau_major >= 0.0f) return;
-    Medium m = sc->media[seg->medium];
-    float tau2;
-    float tau = medium_majorant_depth(sc->medium_density, &m, seg->o, seg->d, seg->a, seg->b, MEDIA_EQ_THICK_DEPTH,
-                                      &tau2);
-    seg->tau_major = tau;
-    seg->cv2_major = tau > 0.0f ? fmax((seg->b - seg->a) * tau2 / (tau * tau) - 1.0f, 0.0f) : INFINITY;
+// seg->b_eq, walked through the majorant cells the first time a decision needs it (an
+// environment-lit medium or a far light never does); the walk stops at MEDIA_EQ_DEPTH, so a
+// thick medium costs a few cells, not the whole segment.
+static inline float media_segment_eq_end(const SceneView* sc, MediumSegment* seg) {
+    if (seg->b_eq < 0.0f) {
+        Medium m = sc->media[seg->medium];
+        seg->b_eq = medium_majorant_depth_end(sc->medium_density, &m, seg->o, seg->d, seg->a, seg->b, MEDIA_EQ_DEPTH);
+    }
+    return seg->b_eq;
 }
 
-// A's role given e's setup. Outside MIS, A is the only technique for point and triangle lights
-// (B is off) and must always take part. In MIS, in this order:
-//  - A stands aside on optically thick segments (majorant depth MEDIA_EQ_THICK_DEPTH or more):
-//    its pdf ignores the transmittance, which falls steeply across them, while B's collisions
-//    follow it (on the plume at 4x density, light inside, single scattering, mis had 2.4-2.8x
-//    delta tracking's relMSE x time with A and B sharing those segments by the power heuristic,
-//    1.0-1.5x with A aside; testing instead whether the light's nearest point lies beyond that
-//    depth left A on too many of them: 2.0-3.0x);
-//  - alone on the camera's own segments (no scattering before) in single scattering (maxdepth 1),
-//    where that segment is the whole estimate: with its stratified t and marched transmittances
-//    A is nearly noise-free along the segment even for a far light, where its pdf is close to
-//    uniform (plume with a far light: 7-10x B's efficiency). With multiple scattering the
-//    higher orders hold most of the noise and A's marches do not pay for a far light (mis took
-//    1.6x delta tracking's time to its error on the plume with a far light, maxdepth 8);
-//  - alone where the segment subtends at least MEDIA_EQ_MIN_ANGLE at the light;
-//  - on a thin segment (depth below MEDIA_EQ_THIN_DEPTH), by estimated variance x cost of the
-//    segment's single scattering, with T ~ 1: B collides with probability ~tau (its shadow ray
-//    costs that much) with relative variance peak / tau - 1 (equiangular_peak: how far 1 / r^2
-//    is from flat), so cost x variance is peak - tau; A casts a shadow ray wherever the density
-//    is not 0, with relative variance the squared coefficient of variation of the density along
-//    the segment, estimated by the majorant's, and divided by MEDIA_EQ_WEIGHT (its stratified
-//    samples and marched shadow ray do better than independent ones, as in the weights; without
-//    the division mis took 1.27x as long to its error on the plume with a light inside, and 0.96x
-//    with a far light). So a far light (peak ~ 1) over very uneven thin steam stays with B,
-//    whose collisions follow the density, and a near light or a smooth thin medium takes A;
-//  - else (a far light's nearly uniform pdf over a segment neither thin nor thick) B.
-static inline uint media_eq_role(const SceneView* sc, MediumSegment* seg, const EquiAngular* e) {
-    if (sc->params->media_sampling != MEDIA_SAMPLING_MIS) return MEDIA_A_ALONE;
-    media_segment_moments(sc, seg);
-    if (!(seg->tau_major < MEDIA_EQ_THICK_DEPTH)) return MEDIA_A_NONE;
-    if (seg->depth == 0u && sc->params->max_depth == 1u) return MEDIA_A_ALONE;
-    if (e->theta_d >= MEDIA_EQ_MIN_ANGLE) return MEDIA_A_ALONE;
-    if (!(seg->tau_major < MEDIA_EQ_THIN_DEPTH)) return MEDIA_A_NONE;
-    float gain = equiangular_peak(e) - seg->tau_major;
-    return seg->cv2_major < MEDIA_EQ_WEIGHT * gain ? MEDIA_A_THIN : MEDIA_A_NONE;
+// Whether A takes part for light point y on `seg` (true: B stands aside on [a, e->b], where A
+// and C share; false: B and C share the whole segment), with A's setup over its part in *e. Every
+// technique decides it from the same segment and light point, so the weights sum to one.
+// Outside MIS, A is the only technique for point and triangle lights and takes the whole segment.
+// In MIS, A takes part where the segment subtends at least MEDIA_EQ_MIN_ANGLE at the light (where
+// 1 / r^2 varies along it), and on the camera's own segments in single scattering (maxdepth 1),
+// where that segment is the whole estimate: with its stratified t and marched transmittances A is
+// nearly noise-free there even for a far light, whose pdf is close to uniform (plume with a far
+// light: 7-10x B's efficiency). A's part ends at majorant depth MEDIA_EQ_DEPTH, and must still
+// subtend the angle: A's pdf ignores the transmittance, which falls steeply across a thick
+// segment, while B's collisions follow it. Measured (bench/media/compare_variants.py, relMSE x
+// time against delta tracking at 64 spp):
+//  - A standing aside on thick segments altogether, in place of the cut, left B the collisions
+//    near a light inside dense steam, whose 1 / r^2 has infinite variance: on the plume with a
+//    light inside at maxdepth 8, the cut halved mis's relMSE (2.65 to 1.25);
+//  - on thin segments with small angles, A by a variance x cost rule (the 1 / r^2 peak against
+//    the majorant's variation) cost a majorant walk per segment and marches that the higher
+//    orders of multiple scattering do not repay: with a far light, 1.31-1.40x delta tracking;
+//    1.06-1.08x without it (the walk is now only taken where A may take part), with the same
+//    relMSE as delta tracking; on the fog box, 1.08-1.10x the rule without it;
+//  - a further rule by the peak alone (A where peak >= 2, catching segments that leave a light
+//    straight away) changed nothing measurable.
+static inline bool media_eq_takes_part(const SceneView* sc, MediumSegment* seg, float3 y, EquiAngular* e) {
+    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, e)) return false;
+    if (sc->params->media_sampling != MEDIA_SAMPLING_MIS) return true;
+    bool camera_ss = seg->depth == 0u && sc->params->max_depth == 1u;
+    if (!camera_ss && !(e->theta_d >= MEDIA_EQ_MIN_ANGLE)) return false;  // its part subtends less still
+    float b_eq = media_segment_eq_end(sc, seg);
+    if (b_eq < seg->b && !equiangular_setup(seg->o, seg->d, seg->a, b_eq, y, e)) return false;
+    return camera_ss || e->theta_d >= MEDIA_EQ_MIN_ANGLE;
 }
 
-// A's role with light point y on `seg` (its setup in *e): none where A cannot sample.
-static inline uint media_eq_role_for(const SceneView* sc, MediumSegment* seg, float3 y, EquiAngular* e) {
-    if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, e)) return MEDIA_A_NONE;
-    return media_eq_role(sc, seg, e);
+// Whether A's part (media_eq_takes_part) holds t: there B stands aside.
+static inline bool media_eq_owns(const SceneView* sc, MediumSegment* seg, float3 y, float t, EquiAngular* e) {
+    return media_eq_takes_part(sc, seg, y, e) && t <= e->b;
 }
 
 // Technique A on the segment at path vertex `vertex`: the light scattered toward -d, to be
@@ -160,8 +142,7 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
         y = light_triangle_point(l, rng_next2(rng));
     }
     EquiAngular e;
-    uint role = media_eq_role_for(sc, seg, y, &e);
-    if (role == MEDIA_A_NONE) return (float3)(0.0f);
+    if (!media_eq_takes_part(sc, seg, y, &e)) return (float3)(0.0f);
     rng->dim = pair + 2u;
     float pdf_t;
     float t = equiangular_sample(&e, rng_next(rng), &pdf_t);
@@ -194,15 +175,16 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     float p_dist = with_phase ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
     float w = power_heuristic(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, p_dist * f);
     if (!(w > 0.0f)) return (float3)(0.0f);
-    // Where A takes part by the thin rule, its camera segment is cheaper by ratio tracking (less
-    // than one tentative collision on average there) than by a march over it; its shadow ray,
-    // whose depth is not known, keeps the march (with ratio tracking there mis had 1.25x
-    // equi-angular's relMSE x time on the plume with a light inside, at 256 spp; 1.01x with it).
-    bool march_camera = role != MEDIA_A_THIN;
+    // A's transmittances are marched in single scattering, where A's estimate is the image;
+    // under multiple scattering, where the higher orders hold most of the noise, ratio tracked:
+    // on the plume with a light inside at maxdepth 8 that took mis from 1.26 s to 0.66 s at
+    // 64 spp for 1.4x the relMSE (1.37x to 1.03x delta tracking's relMSE x time; marching only
+    // the camera's segments gained no relMSE for 1.13 s).
+    bool march = sc->params->max_depth == 1u;
     Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
-    float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, march_camera, &camera_rng);
-    float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, true, &shadow_rng, rays);
+    float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, march, &camera_rng);
+    float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, march, &shadow_rng, rays);
     return T_camera * T_light * sigma_s * radiance_over * (f * w / pdf_t);
 }
 
@@ -218,13 +200,12 @@ static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, M
     float3 x = seg->o + t * seg->d;
     LightSample ls;
     if (!light_sample(lset, l, x, u_light, &ls) || !(max_component(ls.radiance) > 0.0f)) return (float3)(0.0f);
-    // The light point as A computes it (not x + wi r, rounded), so B decides A's role as A did. C
+    // The light point as A computes it (not x + wi r, rounded), so B decides A's part as A did. C
     // sees a triangle light's point as its ray's hit, rounded otherwise, which matters only where
     // that moves a decision across a threshold.
     float3 y = l->type == LIGHT_POINT ? l->position.xyz : light_triangle_point(l, u_light.xy);
     EquiAngular e;
-    uint role = tech.eq ? media_eq_role_for(sc, seg, y, &e) : MEDIA_A_NONE;
-    if (role != MEDIA_A_NONE) return (float3)(0.0f);  // A's part
+    if (tech.eq && media_eq_owns(sc, seg, y, t, &e)) return (float3)(0.0f);  // A's part
     float f = phase_eval(-seg->d, ls.wi, m->g);
     float light_pdf = l->select_pdf * ls.pdf;
     bool with_phase = tech.phase && !ls.is_delta;
@@ -241,8 +222,8 @@ static inline float media_phase_hit_weight(const SceneView* sc, __global const L
     MediaTechniques tech = media_techniques(sc->params, l->type);
     if (!tech.phase) return 0.0f;
     EquiAngular e;
-    uint role = tech.eq ? media_eq_role_for(sc, seg, y, &e) : MEDIA_A_NONE;
-    if (role == MEDIA_A_NONE) return power_heuristic(phase_pdf, tech.dist ? light_pdf : 0.0f);  // p_dist cancels
+    if (!tech.eq || !media_eq_owns(sc, seg, y, t, &e))
+        return power_heuristic(phase_pdf, tech.dist ? light_pdf : 0.0f);  // p_dist cancels
     Medium m = sc->media[seg->medium];  // against A alone
     float p_dist = medium_distance_pdf(sc->medium_density, &m, seg->o, seg->d, t);
     return power_heuristic(p_dist * phase_pdf, MEDIA_EQ_WEIGHT * equiangular_pdf(&e, t) * light_pdf);

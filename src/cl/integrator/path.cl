@@ -77,7 +77,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
             seg.depth = depth;
             rng->dim = RNG_CAMERA_DIMS + vertex * RNG_DIMS_PER_BOUNCE + 11u;  // past the vertex's own
             if (medium_clip(&med, ray.o, ray.d, t_hit, &seg.a, &seg.b)) {
-                seg.tau_major = -1.0f;  // walked when a decision needs it (media_segment_moments)
+                seg.b_eq = -1.0f;  // walked when a decision needs it (media_segment_eq_end)
                 if (depth < prm->max_depth && prm->media_sampling != MEDIA_SAMPLING_DELTA) {
                     L += beta * media_equiangular_nee(sc, &med, &seg, rng, vertex, rays);
                 }

@@ -230,27 +230,24 @@ static inline bool majorant_walk_next(__global const float* density, const Mediu
     return true;
 }
 
-// The majorant's optical depth over [ta, tb] of the ray (an upper bound of the true one; no
-// density lookups), and in *depth2 the integral of the majorant's square: deterministic, properties
-// of the segment. depth2 (tb - ta) / depth^2 - 1 is the squared coefficient of variation of the
-// majorant along the segment, 0 for a homogeneous medium. The walk stops once the depth reaches
-// `limit` (then both are partial sums: the depth is known to be at least `limit`).
-static inline float medium_majorant_depth(__global const float* density, const Medium* m, float3 o, float3 d,
-                                          float ta, float tb, float limit, float* depth2) {
+// Where the majorant's optical depth along the ray from ta reaches `limit` (an upper bound of
+// the true depth, so the true one reaches it no sooner; no density lookups): tb if it stays below
+// it. Deterministic, a property of the segment.
+static inline float medium_majorant_depth_end(__global const float* density, const Medium* m, float3 o, float3 d,
+                                              float ta, float tb, float limit) {
     if (m->type != MEDIUM_GRID) {
         float mu = max_component(m->sigma_a.xyz + m->sigma_s.xyz);
-        *depth2 = mu * mu * (tb - ta);
-        return mu * (tb - ta);
+        return mu * (tb - ta) > limit ? ta + limit / mu : tb;
     }
     GridRay g = medium_grid_ray(m, o, d);
     MajorantWalk walk = majorant_walk_start(m, &g, ta, tb);
-    float ca, cb, mu, tau = 0.0f, tau2 = 0.0f;
-    while (tau < limit && majorant_walk_next(density, m, &walk, &ca, &cb, &mu)) {
-        tau += mu * (cb - ca);
-        tau2 += mu * mu * (cb - ca);
+    float ca, cb, mu, tau = 0.0f;
+    while (majorant_walk_next(density, m, &walk, &ca, &cb, &mu)) {
+        float step = mu * (cb - ca);
+        if (tau + step >= limit) return fmin(ca + (limit - tau) / mu, tb);
+        tau += step;
     }
-    *depth2 = tau2;
-    return tau;
+    return tb;
 }
 
 typedef struct {

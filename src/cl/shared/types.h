@@ -228,8 +228,8 @@ typedef struct {
 // Transmittance through grids (MEDIA_SAMPLING_MARCH marches whatever this says):
 #define TRANSMITTANCE_RATIO 0u   // ratio tracking (pbrt-v4, Mitsuba 3): the delta baseline's
 #define TRANSMITTANCE_SERIES 1u  // unbiased ray march (media/medium.cl) everywhere
-#define TRANSMITTANCE_MIXED 2u   // the march on equi-angular's segments, ratio tracking on the
-                                 // other shadow rays: mis and equiangular's
+#define TRANSMITTANCE_MIXED 2u   // the march on equi-angular's segments in single scattering
+                                 // (maxdepth 1), ratio tracking elsewhere: mis and equiangular's
 
 #define SAMPLER_INDEPENDENT 0u  // every dimension an independent hash (pbrt-v4 "independent")
 #define SAMPLER_SOBOL 1u        // padded Owen-scrambled Sobol (0,2)-sequences, common/rng.cl

@@ -421,7 +421,8 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1, 1 << 16));
     render->add_option("--transmittance", r.transmittance,
                        "Transmittance through density grids: mixed (the default of mis and equiangular: an unbiased ray "
-                       "march on equi-angular sampling's segments, ratio tracking on the other shadow rays), series "
+                       "march on equi-angular sampling's segments in single scattering, ratio tracking on every "
+                       "other transmittance), series "
                        "(the march everywhere) or ratio (ratio tracking everywhere, the default of delta, as pbrt-v4 "
                        "and Mitsuba 3)")
         ->check(CLI::IsMember({"ratio", "series", "mixed"}));
