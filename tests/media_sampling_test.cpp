@@ -5,8 +5,7 @@
 //     over bins (the bin integral is atan2(D (t1 - t0), D^2 + x0 x1) / theta_d, the identity of an
 //     atan difference, exact in double where the difference itself cancels), the robust-float
 //     cases (far light, short segment), the returned pdf against equiangular_pdf and the double
-//     formula, the kernel's pdf integrating to 1 by host quadrature, and the no-sample cases; the
-//     peak of 1 / r^2 along a segment against its double formula in the angle;
+//     formula, the kernel's pdf integrating to 1 by host quadrature, and the no-sample cases;
 //   - Henyey-Greenstein: chi-square over (cos theta, phi) bins, pdf = phase_eval, mean cosine = g;
 //   - delta tracking: collision distances against sigma_t e^{-sigma_t t} (homogeneous) and against
 //     the exact trilinear optical depth (grid), pass-through weights of a chromatic medium,
@@ -253,53 +252,6 @@ TEST(MediaSampling, EquiangularDegenerateGivesNoSample) {
     }
 }
 
-// equiangular_peak, L int g^2 / (int g)^2 for g = 1 / r^2 along [a, b] (the MIS thin rule's measure
-// of how far equi-angular's pdf is from flat), against the double formula in the angle phi of
-// x = D tan phi: int g dt = theta / D, int g^2 dt = [phi / 2 + sin(2 phi) / 4] / D^3, so
-// peak - 1 = [L (theta / 2 + (sin 2 phi_b - sin 2 phi_a) / 4) - D theta^2] / (D theta^2), evaluated
-// in long double from the setup's own float delta and D (the peak's arithmetic, not the setup's
-// rounding, is under test; the kernel sums another form). The rule compares peak - tau with the
-// density's variation, so peak - 1 must be right where it is small: for far lights and for lights
-// near the ray's line beyond the segment (D / r down to 1e-5, where a plain sum cancels), peak - 1
-// within 2% of its value plus 1e-6 (8 ulps of 1.0f: a float peak near 1 resolves no finer);
-// elsewhere peak within relative 1e-4.
-TEST(MediaSampling, EquiangularPeakMatchesDouble) {
-    ocl::Context& ctx = test::deviceContext();
-    const glm::vec3 o(0.2f, -0.1f, 0.3f), d = glm::normalize(glm::vec3(0.7f, 0.6f, -0.2f));
-    const float a = 0.5f, b = 2.5f;
-    glm::vec3 n1 = glm::normalize(glm::cross(d, glm::vec3(0, 0, 1))), n2 = glm::cross(d, n1);
-    struct Light {
-        const char* name;
-        float along, D;  // foot point t and distance from the line
-    };
-    const std::vector<Light> lights = {
-        {"near, foot mid-segment", 1.5f, 0.05f}, {"near, foot at a", 0.5f, 0.2f},
-        {"foot before a", -0.5f, 0.3f},          {"foot beyond b", 4.0f, 0.5f},
-        {"D = L", 1.5f, 2.0f},                   {"D = 10 L", 1.5f, 20.0f},
-        {"far along the ray", 300.0f, 1.0f},     {"far behind", -1e3f, 5.0f},
-        {"far and off the ray", 50.0f, 1e3f},    {"on the line's far side, D / r 1e-3", 12.0f, 0.01f},
-        {"on the line behind, D / r 1e-5", -20.0f, 2e-4f},
-    };
-    std::vector<dev::float4> cs;
-    for (const Light& l : lights) cs.push_back(f4(o + l.along * d + l.D * (0.6f * n1 + 0.8f * n2)));
-    ocl::Buffer cb = ocl::Buffer::fromVector(ctx, cs), out(ctx, cs.size() * sizeof(dev::float4));
-    ctx.kernel(kProgram, "test_equiangular_peak")
-        .arg(0, f4(o)).arg(1, f4(d)).arg(2, a).arg(3, b).arg(4, cb).arg(5, out).arg(6, (uint32_t)cs.size())
-        .run(cs.size());
-    std::vector<dev::float4> res = out.readVector<dev::float4>(cs.size());
-    using LD = long double;
-    for (size_t i = 0; i < lights.size(); ++i) {
-        SCOPED_TRACE(lights[i].name);
-        LD delta = res[i].z, D = res[i].w;
-        LD pa = std::atan((a - delta) / D), pb = std::atan((b - delta) / D), theta = pb - pa;
-        LD excess = ((b - a) * (theta / 2 + (std::sin(2 * pb) - std::sin(2 * pa)) / 4) - D * theta * theta) / (D * theta * theta);
-        ASSERT_EQ(res[i].y, 1.0f);
-        double peak = res[i].x, ref = double(1 + excess);
-        if (excess < 0.01L) EXPECT_NEAR(peak - 1.0, double(excess), 0.02 * double(excess) + 1e-6) << "double " << ref;
-        else EXPECT_NEAR(peak / ref, 1.0, 1e-4) << "kernel " << peak << ", double " << ref;
-    }
-}
-
 // --- Henyey-Greenstein ----------------------------------------------------------------------------
 
 // HG pdf (solid angle) in double, mu the cosine of the scattering angle.
@@ -524,6 +476,65 @@ test::Chi2Result collisionChi2(const DistanceSamples& s, uint32_t n, double lo, 
     for (int i = 0; i < bins; ++i) expected[i] = n * (cdf(lo + (i + 1) * w) - cdf(lo + i * w));
     expected[bins] = n * (1.0 - cdf(hi));
     return test::chi2Test(observed, expected);
+}
+
+// medium_majorant_depth_end, where mis cuts equi-angular sampling's part of a segment: where the
+// majorant's optical depth from ta reaches the limit, by hand. Homogeneous (max sigma_t 1.3):
+// ta + limit / 1.3, also toward infinity; tb where the depth stays below the limit; tb (infinite)
+// without extinction. A grid of 2 x 2 x 2 majorant cells of 4 voxels, set by hand to 0.5 (x < 3.5)
+// and 2 (beyond) or to 0 and 2, a ray along x from x = -0.5: through the cells' boundary, inside
+// the first cell, from a later ta, never reached.
+TEST(MediaSampling, MajorantDepthEndMatchesByHand) {
+    ocl::Context& ctx = test::deviceContext();
+    auto ends = [&](const HostMedium& h, glm::vec3 o, glm::vec3 d, const std::vector<dev::float4>& q) {
+        ocl::Buffer mb(ctx, sizeof(h.m), &h.m), db = ocl::Buffer::fromVector(ctx, h.density),
+            qb = ocl::Buffer::fromVector(ctx, q), out(ctx, q.size() * sizeof(float));
+        ctx.kernel(kProgram, "test_majorant_depth_end")
+            .arg(0, mb).arg(1, db).arg(2, f4(o)).arg(3, f4(d)).arg(4, qb).arg(5, out).arg(6, (uint32_t)q.size())
+            .run(q.size());
+        return out.readVector<float>(q.size());
+    };
+    const glm::vec3 o(-0.5f, 1.0f, 1.0f), d(1.0f, 0.0f, 0.0f);
+    {
+        HostMedium h = homogeneous(glm::vec3(0.2f, 0.4f, 0.1f), glm::vec3(0.8f, 0.9f, 0.3f));
+        std::vector<float> e = ends(h, o, d, {{0.5f, 10.0f, 4.0f, 0}, {0.5f, INFINITY, 4.0f, 0}, {0.5f, 2.0f, 4.0f, 0}});
+        EXPECT_NEAR(e[0], 0.5 + 4.0 / 1.3, 1e-5);
+        EXPECT_NEAR(e[1], 0.5 + 4.0 / 1.3, 1e-5);
+        EXPECT_EQ(e[2], 2.0f);
+        HostMedium clear = homogeneous(glm::vec3(0.0f), glm::vec3(0.0f));
+        EXPECT_EQ(ends(clear, o, d, {{0.0f, INFINITY, 4.0f, 0}})[0], INFINITY);
+    }
+    HostMedium h;
+    h.m.type = MEDIUM_GRID;
+    h.m.sigma_a = {0.1f, 0.1f, 0.1f, 0.0f};
+    h.m.sigma_s = {0.9f, 0.9f, 0.9f, 0.0f};
+    h.m.nx = h.m.ny = h.m.nz = 8;
+    h.m.grid_from_world[0] = {1, 0, 0, 0};
+    h.m.grid_from_world[1] = {0, 1, 0, 0};
+    h.m.grid_from_world[2] = {0, 0, 1, 0};
+    h.m.grid_lo = {-0.5f, -0.5f, -0.5f, 0.0f};
+    h.m.grid_hi = {7.5f, 7.5f, 7.5f, 0.0f};
+    h.density.assign(512, 0.0f);
+    h.m.majorant = 2.0f;
+    h.m.mx = h.m.my = h.m.mz = 2;
+    h.m.cell_size = MEDIUM_MAJORANT_CELL;
+    h.m.majorant_offset = (uint32_t)h.density.size();
+    ASSERT_EQ(MEDIUM_MAJORANT_CELL, 4.0f);
+    for (float first : {0.5f, 0.0f}) {
+        HostMedium g = h;
+        for (int c = 0; c < 8; ++c) g.density.push_back(c % 2 == 0 ? first : 2.0f);  // x index fastest
+        std::vector<float> e = ends(g, o, d, {{0.0f, 8.0f, 4.0f, 0}, {0.0f, 8.0f, 1.0f, 0}, {1.0f, 8.0f, 4.0f, 0},
+                                              {0.0f, 8.0f, 20.0f, 0}});
+        const double depth0 = 4.0 * first;  // over the first cell, t in [0, 4]
+        double expect0 = depth0 >= 4.0 ? 4.0 / first : 4.0 + (4.0 - depth0) / 2.0;
+        double expect1 = depth0 >= 1.0 ? 1.0 / first : 4.0 + (1.0 - depth0) / 2.0;
+        double rest = 3.0 * first;  // over [1, 4]
+        double expect2 = rest >= 4.0 ? 1.0 + 4.0 / first : 4.0 + (4.0 - rest) / 2.0;
+        EXPECT_NEAR(e[0], expect0, 1e-5) << "first cell " << first;
+        EXPECT_NEAR(e[1], expect1, 1e-5) << "first cell " << first;
+        EXPECT_NEAR(e[2], expect2, 1e-5) << "first cell " << first;
+        EXPECT_EQ(e[3], 8.0f) << "first cell " << first;
+    }
 }
 
 // --- Delta tracking -------------------------------------------------------------------------------

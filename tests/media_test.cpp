@@ -123,8 +123,8 @@ TEST(Media, SingleScatteringFromPointLightMatchesReference) {
 }
 
 // A far light (the segment subtends 0.4 rad at it): in mis, single scattering, equi-angular
-// sampling takes the camera's segment even so (media_eq_role; at maxdepth 2 and more it would
-// stand aside, as in MisSplitAgreesWithDelta...); every technique must match the reference.
+// sampling takes the camera's segment even so (media_eq_takes_part; at maxdepth 2 and more it
+// would stand aside, as in MisSplitAgreesWithDelta...); every technique must match the reference.
 TEST(Media, SingleScatteringFromFarPointLightMatchesReference) {
     const float L = 4.0f, sigmaT = 0.5f, sigmaS = 0.35f;
     const glm::vec3 c(10.0f, 2.0f, 0.0f);
@@ -139,8 +139,8 @@ TEST(Media, SingleScatteringFromTriangleLightMatchesReference) {
     // A one-sided triangle beside the ray, emitting toward it (toward -x), and its reference.
     const glm::vec3 p0(0.8f, 0.8f, -0.5f), p1(0.8f, 2.0f, -0.3f), p2(0.8f, 1.2f, 0.6f);
     uint32_t seed = 100;
-    // (g, sigma_t): majorant depth 2 along the ray (A and C in mis, B aside), and 5 (beyond
-    // MEDIA_EQ_THICK_DEPTH: B and C, A aside).
+    // (g, sigma_t): majorant depth 2 along the ray (A and C in mis, B aside), and 5 (A and C up
+    // to MEDIA_EQ_DEPTH, t = 3.2; B and C beyond).
     for (glm::vec2 c : {glm::vec2(0.0f, 0.5f), glm::vec2(0.8f, 0.5f), glm::vec2(0.3f, 1.25f)}) {
         const float g = c.x, sigmaT = c.y, sigmaS = 0.7f * sigmaT;
         reference::TriangleLightSetup ref;
@@ -522,12 +522,12 @@ AttributeEnd
 // ball (majorant depth ~6 through it) beside a faint uniform haze, lit by a point light beside
 // the ball (large angles: A, up to depth 4 through the ball), a far point light (small angles:
 // B) and a triangle light (A against phase sampling); maxdepth 2, so the camera's segments go
-// through these rules too (in single scattering A takes every camera segment; the reference
+// through these rules too (in single scattering A takes every camera segment up to depth 4; the reference
 // tests above hold that case). If the techniques disagreed about which one owns a light point
 // and a distance, mis would count that light twice or not at all. In that scene little light
 // lies beyond A's part, so a second one makes that part short: one dense voxel in each majorant
-// cell over a faint haze (the majorant reaches depth 4 within 0.1 of the grid's face, the true
-// depth through the grid is about 0.5), with the near light just outside that face.
+// cell over a faint haze (the majorant reaches depth 4 about 0.2 inside the grid's face, two
+// voxels; the true depth through the grid is 0.5-0.7), with the near light just outside that face.
 // mis must agree with delta tracking and with equi-angular alone (expectImagesAgree).
 TEST(Media, MisSplitAgreesWithDeltaOnACloudWithNearAndFarLights) {
     const int n = 12;

@@ -97,7 +97,8 @@ static inline float media_segment_eq_end(const SceneView* sc, MediumSegment* seg
 // time against delta tracking at 64 spp):
 //  - A standing aside on thick segments altogether, in place of the cut, left B the collisions
 //    near a light inside dense steam, whose 1 / r^2 has infinite variance: on the plume with a
-//    light inside at maxdepth 8, the cut halved mis's relMSE (2.65 to 1.25);
+//    light inside at maxdepth 8, the cut halved mis's relMSE at 64 spp (2.65 to 1.25, equal
+//    time);
 //  - on thin segments with small angles, A by a variance x cost rule (the 1 / r^2 peak against
 //    the majorant's variation) cost a majorant walk per segment and marches that the higher
 //    orders of multiple scattering do not repay: with a far light, 1.31-1.40x delta tracking;

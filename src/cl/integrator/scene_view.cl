@@ -86,7 +86,8 @@ static inline bool scene_occluded(const SceneView* sc, float3 o, float3 d, float
 
 // The transmittance of medium m over [ta, tb] of the ray as the render's technique estimates it:
 // the biased ray marcher of MEDIA_SAMPLING_MARCH, else params->transmittance's unbiased one
-// (`equiangular`: for equi-angular sampling's segments, which TRANSMITTANCE_MIXED marches).
+// (`equiangular`: for equi-angular sampling's segments, which TRANSMITTANCE_MIXED marches in
+// single scattering).
 // Unbiased estimates may be slightly negative: callers test for zero, not for positive.
 static inline float3 scene_medium_transmittance(const SceneView* sc, const Medium* m, float3 o, float3 d, float ta,
                                                 float tb, bool equiangular, Rng* r) {

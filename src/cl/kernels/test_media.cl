@@ -1,8 +1,7 @@
 // For tests: the media samplers in bulk (tests/media_sampling_test.cpp), so the host can hold them
-// against their pdfs (chi-square) and against exact answers: equi-angular distances (and pdfs)
-// and the peak of 1 / r^2 along a segment, Henyey-Greenstein directions (and pdfs),
-// delta-tracking collisions, ratio-tracking transmittance, the deterministic distance pdf and the
-// grid's trilinear density. One sample per work item, from rng_make(i, 0, seed); every kernel
+// against their pdfs (chi-square) and against exact answers: equi-angular distances (and pdfs),
+// Henyey-Greenstein directions (and pdfs), delta-tracking collisions, ratio-tracking
+// transmittance, the deterministic distance pdf and the grid's trilinear density. One sample per work item, from rng_make(i, 0, seed); every kernel
 // guards its index against `count`.
 #include "shared/types.h"
 #include "common/kernel.h"
@@ -39,16 +38,6 @@ KETTLE_KERNEL void test_equiangular_pdf(float4 o, float4 d, float a, float b, fl
     EquiAngular e;
     bool ok = equiangular_setup(o.xyz, d.xyz, a, b, c.xyz, &e);
     out[i] = ok ? equiangular_pdf(&e, ts[i]) : 0.0f;
-}
-
-// equiangular_peak of the setup toward each c[i]: out[i] = (peak, setup ok ? 1 : 0, delta, D).
-KETTLE_KERNEL void test_equiangular_peak(float4 o, float4 d, float a, float b, __global const float4* c,
-                                         __global float4* out, uint count) {
-    uint i = get_global_id(0);
-    if (i >= count) return;
-    EquiAngular e;
-    bool ok = equiangular_setup(o.xyz, d.xyz, a, b, c[i].xyz, &e);
-    out[i] = (float4)(ok ? equiangular_peak(&e) : 0.0f, ok ? 1.0f : 0.0f, e.delta, e.D);
 }
 
 // Henyey-Greenstein directions for (wo, g): out[2i] = (wi, pdf returned by phase_sample),
@@ -107,4 +96,13 @@ KETTLE_KERNEL void test_medium_density(__global const Medium* medium, __global c
     if (i >= count) return;
     const Medium m = *medium;
     out[i] = medium_grid_density(density, &m, p[i].xyz);
+}
+
+// medium_majorant_depth_end for each (ta, tb, limit) = q[i].xyz: out[i].
+KETTLE_KERNEL void test_majorant_depth_end(__global const Medium* medium, __global const float* density, float4 o,
+                                           float4 d, __global const float4* q, __global float* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    const Medium m = *medium;
+    out[i] = medium_majorant_depth_end(density, &m, o.xyz, d.xyz, q[i].x, q[i].y, q[i].z);
 }

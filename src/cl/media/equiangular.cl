@@ -47,27 +47,4 @@ static inline float equiangular_sample(const EquiAngular* e, float u, float* pdf
     return t;
 }
 
-// L int g^2 / (int g)^2 over e's segment [a, b] (finite, of length L) for the 1 / r^2 falloff
-// g = 1 / (D^2 + (t - delta)^2): 1 where g is flat (a far light), large where it peaks (a light
-// near the ray). With x = D tan(phi): int g = theta / D and int g^2 = [phi / 2 + sin(2 phi) / 4] / D^3,
-// so peak = L (theta + sin(theta) cos(phi_a + phi_b)) / (2 D theta^2). For a far light, or one
-// near the ray's line but beyond the segment, theta + sin(theta) cos(...) is a small difference of
-// terms near +-theta: it is summed as (theta - sin theta) + sin(theta) (1 + cos(phi_a + phi_b)),
-// each part without cancellation (1 + cos = (r_a r_b + D^2 - x_a x_b) / (r_a r_b), with
-// r_a r_b - x_a x_b = D^2 (D^2 + x_a^2 + x_b^2) / (r_a r_b + x_a x_b) where x_a x_b > 0). At least 1
-// (Cauchy-Schwarz) up to rounding, and 1 where anything overflows.
-static inline float equiangular_peak(const EquiAngular* e) {
-    float len = e->b - e->a, xa = e->a - e->delta, xb = e->b - e->delta, D2 = e->D * e->D;
-    float th = e->theta_d;
-    float rab = sqrt(D2 + xa * xa) * sqrt(D2 + xb * xb);
-    float p = xa * xb;
-    float gap = p > 0.0f ? D2 * (D2 + xa * xa + xb * xb) / (rab + p) : rab - p;  // r_a r_b - x_a x_b
-    float one_plus_cos = (D2 + gap) / rab;
-    float th2 = th * th;
-    float th_minus_sin = th < 0.1f ? th * th2 * (1.0f / 6.0f) * (1.0f - th2 * (1.0f / 20.0f) * (1.0f - th2 * (1.0f / 42.0f)))
-                                   : th - sin(th);
-    float rho = len * (th_minus_sin + sin(th) * one_plus_cos) / (2.0f * e->D * th2);
-    return isfinite(rho) ? fmax(rho, 1.0f) : 1.0f;
-}
-
 #endif
