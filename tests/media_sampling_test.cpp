@@ -363,6 +363,23 @@ HostMedium grid(glm::vec3 sigmaA, glm::vec3 sigmaS) {
     return h;
 }
 
+// An 8^3 grid of zero density, one voxel per world unit (samples at integer coordinates, the box
+// [-0.5, 7.5]^3): the caller fills in densities, majorant and majorant cells.
+HostMedium unitVoxelGrid8(glm::vec3 sigmaA, glm::vec3 sigmaS) {
+    HostMedium h;
+    h.m.type = MEDIUM_GRID;
+    h.m.sigma_a = f4(sigmaA);
+    h.m.sigma_s = f4(sigmaS);
+    h.m.nx = h.m.ny = h.m.nz = 8;
+    h.m.grid_from_world[0] = {1, 0, 0, 0};
+    h.m.grid_from_world[1] = {0, 1, 0, 0};
+    h.m.grid_from_world[2] = {0, 0, 1, 0};
+    h.m.grid_lo = {-0.5f, -0.5f, -0.5f, 0.0f};
+    h.m.grid_hi = {7.5f, 7.5f, 7.5f, 0.0f};
+    h.density.assign(512, 0.0f);
+    return h;
+}
+
 // Trilinear density at grid coordinate p, samples at integer coordinates, 0 beyond (types.h).
 double hostDensity(const HostMedium& h, glm::dvec3 p) {
     glm::dvec3 f = glm::floor(p), w = p - f;
@@ -504,17 +521,7 @@ TEST(MediaSampling, MajorantDepthEndMatchesByHand) {
         HostMedium clear = homogeneous(glm::vec3(0.0f), glm::vec3(0.0f));
         EXPECT_EQ(ends(clear, o, d, {{0.0f, INFINITY, 4.0f, 0}})[0], INFINITY);
     }
-    HostMedium h;
-    h.m.type = MEDIUM_GRID;
-    h.m.sigma_a = {0.1f, 0.1f, 0.1f, 0.0f};
-    h.m.sigma_s = {0.9f, 0.9f, 0.9f, 0.0f};
-    h.m.nx = h.m.ny = h.m.nz = 8;
-    h.m.grid_from_world[0] = {1, 0, 0, 0};
-    h.m.grid_from_world[1] = {0, 1, 0, 0};
-    h.m.grid_from_world[2] = {0, 0, 1, 0};
-    h.m.grid_lo = {-0.5f, -0.5f, -0.5f, 0.0f};
-    h.m.grid_hi = {7.5f, 7.5f, 7.5f, 0.0f};
-    h.density.assign(512, 0.0f);
+    HostMedium h = unitVoxelGrid8(glm::vec3(0.1f), glm::vec3(0.9f));
     h.m.majorant = 2.0f;
     h.m.mx = h.m.my = h.m.mz = 2;
     h.m.cell_size = MEDIUM_MAJORANT_CELL;
@@ -876,17 +883,7 @@ TEST(MediaSampling, UnbiasedMarchMatchesExactTransmittance) {
 TEST(MediaSampling, UnbiasedMarchWhereItsSamplesMissTheDensity) {
     ocl::Context& ctx = test::deviceContext();
     const uint32_t N = 200000;
-    HostMedium h;
-    h.m.type = MEDIUM_GRID;
-    h.m.sigma_a = {0.2f, 0.4f, 0.1f, 0.0f};
-    h.m.sigma_s = {0.8f, 0.9f, 0.3f, 0.0f};
-    h.m.nx = h.m.ny = h.m.nz = 8;
-    h.m.grid_from_world[0] = {1, 0, 0, 0};
-    h.m.grid_from_world[1] = {0, 1, 0, 0};
-    h.m.grid_from_world[2] = {0, 0, 1, 0};
-    h.m.grid_lo = {-0.5f, -0.5f, -0.5f, 0.0f};
-    h.m.grid_hi = {7.5f, 7.5f, 7.5f, 0.0f};
-    h.density.assign(512, 0.0f);
+    HostMedium h = unitVoxelGrid8(glm::vec3(0.2f, 0.4f, 0.1f), glm::vec3(0.8f, 0.9f, 0.3f));
     for (int z = 0; z < 8; ++z)
         for (int y = 0; y < 8; ++y)
             for (int x = 4; x < 8; ++x) h.density[(z * 8 + y) * 8 + x] = 1.0f;
