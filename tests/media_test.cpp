@@ -139,8 +139,8 @@ TEST(Media, SingleScatteringFromTriangleLightMatchesReference) {
     // A one-sided triangle beside the ray, emitting toward it (toward -x), and its reference.
     const glm::vec3 p0(0.8f, 0.8f, -0.5f), p1(0.8f, 2.0f, -0.3f), p2(0.8f, 1.2f, 0.6f);
     uint32_t seed = 100;
-    // (g, sigma_t): majorant depth 2 along the ray (A and C in mis, B aside), and 5 (A and C up
-    // to MEDIA_EQ_DEPTH, t = 3.2; B and C beyond).
+    // (g, sigma_t): majorant depth 2 along the ray (A and C in mis, B aside), and 5 (beyond
+    // MEDIA_EQ_DEPTH: B and C, A aside).
     for (glm::vec2 c : {glm::vec2(0.0f, 0.5f), glm::vec2(0.8f, 0.5f), glm::vec2(0.3f, 1.25f)}) {
         const float g = c.x, sigmaT = c.y, sigmaS = 0.7f * sigmaT;
         reference::TriangleLightSetup ref;
@@ -522,8 +522,8 @@ AttributeEnd
 // ball (majorant depth ~6 through it) beside a faint uniform haze, lit by a point light beside
 // the ball (large angles: A, up to depth 4 through the ball), a far point light (small angles:
 // B) and a triangle light (A against phase sampling); maxdepth 2, so the camera's segments go
-// through these rules too (in single scattering A takes every camera segment up to depth 4; the reference
-// tests above hold that case). If the techniques disagreed about which one owns a light point
+// through these rules too (in single scattering A takes every camera segment short of depth 4;
+// the reference tests above hold that case). If the techniques disagreed about which one owns a light point
 // and a distance, mis would count that light twice or not at all. In that scene little light
 // lies beyond A's part, so a second one makes that part short: one dense voxel in each majorant
 // cell over a faint haze (the majorant reaches depth 4 about 0.2 inside the grid's face, two

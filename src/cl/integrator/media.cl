@@ -20,9 +20,10 @@
 // EQUIANGULAR) the unbiased ray march of media/medium.cl on A's camera segment and shadow ray in
 // single scattering, ratio tracking everywhere else; ratio tracking everywhere for DELTA.
 // params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
-// (BSDF only), as on surfaces. In MIS, A takes part on segments that subtend at least
-// MEDIA_EQ_MIN_ANGLE at the light point and on the camera's own segments in single scattering,
-// each up to majorant depth MEDIA_EQ_DEPTH (media_eq_takes_part has the measurements).
+// (BSDF only), as on surfaces. In MIS, A takes part on the camera's own segments in single
+// scattering short of majorant depth MEDIA_EQ_DEPTH, and on other segments that subtend at least
+// MEDIA_EQ_MIN_ANGLE at the light point, up to that depth (media_eq_takes_part has the
+// measurements).
 // Why A goes alone where it takes part: its samples are stratified by the sampler, so where A is
 // good it is better than its pdf says, and B (delta tracking, ratio-tracked shadow rays) mixed in
 // by the power heuristic only added noise and a shadow ray: on the plume with a light inside, mis
@@ -87,33 +88,41 @@ static inline float media_segment_eq_end(const SceneView* sc, MediumSegment* seg
 // and C share; false: B and C share the whole segment), with A's setup over its part in *e. Every
 // technique decides it from the same segment and light point, so the weights sum to one.
 // Outside MIS, A is the only technique for point and triangle lights and takes the whole segment.
-// In MIS, A takes part where the segment subtends at least MEDIA_EQ_MIN_ANGLE at the light (where
-// 1 / r^2 varies along it), and on the camera's own segments in single scattering (maxdepth 1),
-// where that segment is the whole estimate: with its stratified t and marched transmittances A is
-// nearly noise-free there even for a far light, whose pdf is close to uniform (plume with a far
-// light: 7-10x B's efficiency). A's part ends at majorant depth MEDIA_EQ_DEPTH, and must still
-// subtend the angle: A's pdf ignores the transmittance, which falls steeply across a thick
-// segment, while B's collisions follow it. Measured (bench/media/compare_variants.py, relMSE x
-// time against delta tracking at 64 spp):
+// In MIS, A takes part:
+//  - on the camera's own segments in single scattering (maxdepth 1), where that segment is the
+//    whole estimate, unless it is optically thick (majorant depth MEDIA_EQ_DEPTH or more): with
+//    its stratified t and marched transmittances A is nearly noise-free there even for a far
+//    light, whose pdf is close to uniform (plume with a far light: 7-10x B's efficiency), but its
+//    pdf ignores the transmittance, which falls steeply across a thick segment, while B's
+//    collisions follow it (plume at 4x density, light inside: A taking those segments had
+//    1.0-1.5x delta tracking's relMSE x time aside, 2.4-2.8x sharing by the power heuristic and
+//    2.1x alone on their first MEDIA_EQ_DEPTH, bench/media/failure_map.py);
+//  - on every other segment that subtends at least MEDIA_EQ_MIN_ANGLE at the light (where 1 / r^2
+//    varies along it), up to majorant depth MEDIA_EQ_DEPTH, where its part ends (and which part
+//    must still subtend the angle); collisions beyond it are B's.
+// Measured on the second rule (bench/media/compare_variants.py, relMSE x time against delta
+// tracking at 64 spp, maxdepth 8):
 //  - A standing aside on thick segments altogether, in place of the cut, left B the collisions
 //    near a light inside dense steam, whose 1 / r^2 has infinite variance: on the plume with a
-//    light inside at maxdepth 8, the cut halved mis's relMSE at 64 spp (2.65 to 1.25, equal
-//    time);
+//    light inside, the cut halved mis's relMSE at equal time (2.65 to 1.25). A on the camera's
+//    segments alone (no secondary ones) had delta tracking's relMSE there and in the fog box,
+//    8x mis's in the fog box: the gain is in the higher orders near the light;
 //  - on thin segments with small angles, A by a variance x cost rule (the 1 / r^2 peak against
 //    the majorant's variation) cost a majorant walk per segment and marches that the higher
 //    orders of multiple scattering do not repay: with a far light, 1.31-1.40x delta tracking;
 //    1.06-1.08x without it (the walk is now only taken where A may take part), with the same
 //    relMSE as delta tracking; on the fog box, 1.08-1.10x the rule without it;
 //  - a further rule by the peak alone (A where peak >= 2, catching segments that leave a light
-//    straight away) changed nothing measurable.
+//    straight away) changed nothing measurable, nor did angles of 1 or 1.5 rad for the
+//    segments after the camera's (within 5%, the runs' noise).
 static inline bool media_eq_takes_part(const SceneView* sc, MediumSegment* seg, float3 y, EquiAngular* e) {
     if (!equiangular_setup(seg->o, seg->d, seg->a, seg->b, y, e)) return false;
     if (sc->params->media_sampling != MEDIA_SAMPLING_MIS) return true;
-    bool camera_ss = seg->depth == 0u && sc->params->max_depth == 1u;
-    if (!camera_ss && !(e->theta_d >= MEDIA_EQ_MIN_ANGLE)) return false;  // its part subtends less still
+    if (seg->depth == 0u && sc->params->max_depth == 1u) return media_segment_eq_end(sc, seg) >= seg->b;
+    if (!(e->theta_d >= MEDIA_EQ_MIN_ANGLE)) return false;  // its part subtends less still
     float b_eq = media_segment_eq_end(sc, seg);
     if (b_eq < seg->b && !equiangular_setup(seg->o, seg->d, seg->a, b_eq, y, e)) return false;
-    return camera_ss || e->theta_d >= MEDIA_EQ_MIN_ANGLE;
+    return e->theta_d >= MEDIA_EQ_MIN_ANGLE;
 }
 
 // Whether A's part (media_eq_takes_part) holds t: there B stands aside.
