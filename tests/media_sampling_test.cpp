@@ -380,6 +380,16 @@ HostMedium unitVoxelGrid8(glm::vec3 sigmaA, glm::vec3 sigmaS) {
     return h;
 }
 
+// Majorant cells for unitVoxelGrid8: 2 per axis (4 voxels each), values x index fastest.
+void addMajorantCells(HostMedium& h, const std::vector<float>& cells) {
+    ASSERT_EQ(MEDIUM_MAJORANT_CELL, 4.0f);
+    ASSERT_EQ(cells.size(), 8u);
+    h.m.mx = h.m.my = h.m.mz = 2;
+    h.m.cell_size = MEDIUM_MAJORANT_CELL;
+    h.m.majorant_offset = (uint32_t)h.density.size();
+    h.density.insert(h.density.end(), cells.begin(), cells.end());
+}
+
 // Trilinear density at grid coordinate p, samples at integer coordinates, 0 beyond (types.h).
 double hostDensity(const HostMedium& h, glm::dvec3 p) {
     glm::dvec3 f = glm::floor(p), w = p - f;
@@ -521,15 +531,12 @@ TEST(MediaSampling, MajorantDepthEndMatchesByHand) {
         HostMedium clear = homogeneous(glm::vec3(0.0f), glm::vec3(0.0f));
         EXPECT_EQ(ends(clear, o, d, {{0.0f, INFINITY, 4.0f, 0}})[0], INFINITY);
     }
-    HostMedium h = unitVoxelGrid8(glm::vec3(0.1f), glm::vec3(0.9f));
-    h.m.majorant = 2.0f;
-    h.m.mx = h.m.my = h.m.mz = 2;
-    h.m.cell_size = MEDIUM_MAJORANT_CELL;
-    h.m.majorant_offset = (uint32_t)h.density.size();
-    ASSERT_EQ(MEDIUM_MAJORANT_CELL, 4.0f);
     for (float first : {0.5f, 0.0f}) {
-        HostMedium g = h;
-        for (int c = 0; c < 8; ++c) g.density.push_back(c % 2 == 0 ? first : 2.0f);  // x index fastest
+        HostMedium g = unitVoxelGrid8(glm::vec3(0.1f), glm::vec3(0.9f));
+        g.m.majorant = 2.0f;
+        std::vector<float> cells;
+        for (int c = 0; c < 8; ++c) cells.push_back(c % 2 == 0 ? first : 2.0f);
+        addMajorantCells(g, cells);
         std::vector<float> e = ends(g, o, d, {{0.0f, 8.0f, 4.0f, 0}, {0.0f, 8.0f, 1.0f, 0}, {1.0f, 8.0f, 4.0f, 0},
                                               {0.0f, 8.0f, 20.0f, 0}});
         const double depth0 = 4.0 * first;  // over the first cell, t in [0, 4]
@@ -890,11 +897,7 @@ TEST(MediaSampling, UnbiasedMarchWhereItsSamplesMissTheDensity) {
     const float stMax = 1.3f;  // the largest sigma_t channel, times the largest density (1)
     h.m.majorant = std::nextafter(stMax, INFINITY);
     // Cells of 4 voxels over [-0.5, 7.5]: 2 per axis; every cell reads a sample at x >= 4.
-    h.m.mx = h.m.my = h.m.mz = 2;
-    h.m.cell_size = MEDIUM_MAJORANT_CELL;
-    h.m.majorant_offset = (uint32_t)h.density.size();
-    for (int c = 0; c < 8; ++c) h.density.push_back(h.m.majorant);
-    ASSERT_EQ(MEDIUM_MAJORANT_CELL, 4.0f);
+    addMajorantCells(h, std::vector<float>(8, h.m.majorant));
     const glm::vec3 o(-0.5f, 3.5f, 3.5f), d(1.0f, 0.0f, 0.0f);
     const double D = 0.125, stc[3] = {1.0, 1.3, 0.4};
     std::vector<dev::float4> T = transmittance(ctx, h, o, d, 0.0f, 4.0f, 31u, N, TRANSMITTANCE_SERIES);

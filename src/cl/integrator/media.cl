@@ -185,16 +185,10 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     float p_dist = with_phase ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
     float w = power_heuristic(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, p_dist * f);
     if (!(w > 0.0f)) return (float3)(0.0f);
-    // A's transmittances are marched in single scattering, where A's estimate is the image;
-    // under multiple scattering, where the higher orders hold most of the noise, ratio tracked:
-    // on the plume with a light inside at maxdepth 8 that took mis from 1.26 s to 0.66 s at
-    // 64 spp for 1.4x the relMSE (1.37x to 1.03x delta tracking's relMSE x time; marching only
-    // the camera's segments gained no relMSE for 1.13 s).
-    bool march = sc->params->max_depth == 1u;
     Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
-    float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, march, &camera_rng);
-    float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, march, &shadow_rng, rays);
+    float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, true, &camera_rng);
+    float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, true, &shadow_rng, rays);
     return T_camera * T_light * sigma_s * radiance_over * (f * w / pdf_t);
 }
 

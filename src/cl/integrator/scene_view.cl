@@ -87,14 +87,19 @@ static inline bool scene_occluded(const SceneView* sc, float3 o, float3 d, float
 // The transmittance of medium m over [ta, tb] of the ray as the render's technique estimates it:
 // the biased ray marcher of MEDIA_SAMPLING_MARCH, else params->transmittance's unbiased one
 // (`equiangular`: for equi-angular sampling's segments, which TRANSMITTANCE_MIXED marches in
-// single scattering).
+// single scattering, where equi-angular's estimate is the image; under multiple scattering, where
+// the higher orders hold most of the noise, it ratio tracks them too: on the plume with a light
+// inside at maxdepth 8 that took mis from 1.26 s to 0.66 s at 64 spp for 1.4x the relMSE, 1.37x
+// to 1.03x delta tracking's relMSE x time; marching only the camera's segments gained no relMSE
+// for 1.13 s).
 // Unbiased estimates may be slightly negative: callers test for zero, not for positive.
 static inline float3 scene_medium_transmittance(const SceneView* sc, const Medium* m, float3 o, float3 d, float ta,
                                                 float tb, bool equiangular, Rng* r) {
     __global const RenderParams* p = sc->params;
     if (p->media_sampling == MEDIA_SAMPLING_MARCH)
         return medium_transmittance_marched(sc->medium_density, m, o, d, ta, tb, p->march_step, r);
-    if (p->transmittance == TRANSMITTANCE_SERIES || (p->transmittance == TRANSMITTANCE_MIXED && equiangular))
+    bool mixed_march = p->transmittance == TRANSMITTANCE_MIXED && equiangular && p->max_depth == 1u;
+    if (p->transmittance == TRANSMITTANCE_SERIES || mixed_march)
         return medium_transmittance_series(sc->medium_density, m, o, d, ta, tb, r);
     return medium_transmittance(sc->medium_density, m, o, d, ta, tb, r);
 }
