@@ -30,9 +30,9 @@
 namespace kettle {
 namespace {
 
-// Chi-square tests in this file: 8 equi-angular geometries, 5 HG asymmetries, 5 delta-tracking
-// (grey x2, chromatic x2, grid).
-constexpr int kChi2Tests = 8 + 5 + 5;
+// Chi-square tests in this file: 8 equi-angular geometries, 5 HG asymmetries, 1 aimed direction
+// sampler, 5 delta-tracking (grey x2, chromatic x2, grid).
+constexpr int kChi2Tests = 8 + 5 + 1 + 5;
 const double kAlpha = test::sidak(0.01, kChi2Tests);
 
 const char* kProgram = "kernels/test_media.cl";
@@ -317,6 +317,211 @@ TEST(MediaSampling, HenyeyGreensteinMatchesItsPdf) {
         MeanSe m = meanSe(mus);
         EXPECT_LT(std::abs(m.mean - g), 4.0 * m.se) << "mean cosine " << m.mean << " +- " << m.se;
         if (g == 0.9) EXPECT_LT(backward, N / 20) << "g = 0.9 must scatter forward (wi ~ -wo)";
+    }
+}
+
+// --- Directions aimed at point lights (media/aim.cl) -------------------------------------------------
+
+dev::Light pointLight(glm::vec3 p, float intensity) {
+    dev::Light l{};
+    l.type = LIGHT_POINT;
+    l.position = f4(p);
+    l.emission = f4(glm::vec3(intensity));
+    return l;
+}
+
+struct AimSamples {
+    std::vector<dev::float4> raw;  // (wi, pdf), (weight, pdf re-evaluated, 0, 0)
+    glm::dvec3 wi(size_t k) const { return d3(raw[2 * k]); }
+    double pdf(size_t k) const { return raw[2 * k].w; }
+    double weight(size_t k) const { return raw[2 * k + 1].x; }
+    double pdfEval(size_t k) const { return raw[2 * k + 1].y; }
+};
+
+AimSamples sampleAim(ocl::Context& ctx, const dev::Medium& m, const std::vector<dev::Light>& lights, glm::vec3 x,
+                     glm::vec3 wo, uint32_t seed, uint32_t n) {
+    ocl::Buffer mb(ctx, sizeof(m), &m), lb = ocl::Buffer::fromVector(ctx, lights),
+        out(ctx, 2 * (size_t)n * sizeof(dev::float4));
+    ctx.kernel(kProgram, "test_media_aim_sample")
+        .arg(0, mb).arg(1, lb).arg(2, (uint32_t)lights.size()).arg(3, f4(x)).arg(4, f4(wo)).arg(5, seed).arg(6, out)
+        .arg(7, n).run(n);
+    return {out.readVector<dev::float4>(2 * (size_t)n)};
+}
+
+// The aimed pdf in double, written from the formula in media/aim.cl's header: point lights before
+// the first triangle, weights I / r^2, (1 - q) HG + q sum_l s_l / (2 pi^2 sin a_l).
+double aimPdfRef(const std::vector<dev::Light>& lights, glm::dvec3 x, glm::dvec3 wo, glm::dvec3 wi, double g) {
+    double total = 0, aim = 0;
+    for (const dev::Light& l : lights) {
+        if (l.type == LIGHT_TRIANGLE) break;
+        if (l.type != LIGHT_POINT) continue;
+        glm::dvec3 to = d3(l.position) - x;
+        double w = (0.2126 * l.emission.x + 0.7152 * l.emission.y + 0.0722 * l.emission.z) / glm::dot(to, to);
+        total += w;
+        aim += w / (2 * M_PI * M_PI * glm::length(glm::cross(wi, glm::normalize(to))));
+    }
+    double q = MEDIA_AIM_PROB, hg = hgRef(-glm::dot(wo, wi), g);
+    return total > 0 ? (1 - q) * hg + q * aim / total : hg;
+}
+
+// Per sample: wi is a unit vector, the returned pdf is the kernel's pdf of that wi (relative 1e-5)
+// and the double formula's (relative 1e-3, where wi is not within 1e-3 rad of a light: float's
+// sin a loses digits there), and the weight is HG / pdf (relative 1e-3). Over the samples
+// E[weight] = 1 (the throughput stays unbiased: HG integrates to 1) and E[1 / pdf] = 4 pi (the pdf
+// is normalised where samples fall), each within 4 standard errors.
+void expectAimConsistent(const AimSamples& s, const std::vector<dev::Light>& lights, glm::vec3 x, glm::vec3 wo,
+                         double g, uint32_t n) {
+    size_t notUnit = 0, pdfNeEval = 0, pdfNeRef = 0, weightNeRef = 0;
+    std::vector<double> weights(n), inversePdf(n);
+    for (uint32_t k = 0; k < n; ++k) {
+        glm::dvec3 wi = s.wi(k);
+        if (!(std::abs(glm::length(wi) - 1.0) < 1e-5)) ++notUnit;
+        if (!(std::abs(s.pdf(k) - s.pdfEval(k)) <= 1e-5 * s.pdfEval(k))) ++pdfNeEval;
+        bool nearLight = false;
+        for (const dev::Light& l : lights)
+            if (l.type == LIGHT_POINT && glm::length(glm::cross(wi, glm::normalize(d3(l.position) - glm::dvec3(x)))) < 1e-3)
+                nearLight = true;
+        double ref = aimPdfRef(lights, x, wo, wi, g);
+        if (!nearLight && !(std::abs(s.pdf(k) / ref - 1.0) <= 1e-3)) ++pdfNeRef;
+        double weightRef = hgRef(-glm::dot(glm::dvec3(wo), wi), g) / s.pdf(k);
+        if (!(std::abs(s.weight(k) / weightRef - 1.0) <= 1e-3)) ++weightNeRef;
+        weights[k] = s.weight(k);
+        inversePdf[k] = 1.0 / s.pdf(k);
+    }
+    EXPECT_EQ(notUnit, 0u);
+    EXPECT_EQ(pdfNeEval, 0u);
+    EXPECT_EQ(pdfNeRef, 0u);
+    EXPECT_EQ(weightNeRef, 0u);
+    MeanSe w = meanSe(weights), ip = meanSe(inversePdf);
+    EXPECT_LT(std::abs(w.mean - 1.0), 4.0 * w.se) << "mean weight " << w.mean << " +- " << w.se;
+    EXPECT_LT(std::abs(ip.mean - 4 * M_PI), 4.0 * ip.se) << "mean 1 / pdf " << ip.mean << " +- " << ip.se;
+}
+
+// A frame around unit `axis`, for angles (a, phi) measured from it.
+struct AxisFrame {
+    glm::dvec3 axis, t, b;
+    explicit AxisFrame(glm::dvec3 n) : axis(n) {
+        t = glm::normalize(glm::cross(n, std::abs(n.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0)));
+        b = glm::cross(n, t);
+    }
+    glm::dvec3 dir(double a, double phi) const {
+        return std::sin(a) * (std::cos(phi) * t + std::sin(phi) * b) + std::cos(a) * axis;
+    }
+    double angle(glm::dvec3 w) const { return std::acos(std::max(-1.0, std::min(1.0, glm::dot(w, axis)))); }
+    double azimuth(glm::dvec3 w) const {
+        double phi = std::atan2(glm::dot(w, b), glm::dot(w, t));
+        return phi < 0 ? phi + 2 * M_PI : phi;
+    }
+};
+
+// ∫ f(dir(a, phi)) sin a da dphi over [a0, a1] x [p0, p1], midpoint rule on m x m points.
+template <class F>
+double cellIntegral(const AxisFrame& fr, double a0, double a1, double p0, double p1, int m, F f) {
+    double sum = 0, da = (a1 - a0) / m, dp = (p1 - p0) / m;
+    for (int i = 0; i < m; ++i)
+        for (int j = 0; j < m; ++j) {
+            double a = a0 + (i + 0.5) * da, phi = p0 + (j + 0.5) * dp;
+            sum += f(fr.dir(a, phi)) * std::sin(a);
+        }
+    return sum * da * dp;
+}
+
+// 10^6 directions from a collision at x (wo toward the previous vertex, HG g = 0.6) with a distant
+// light, point lights L1 (I 3 at distance 2) and L2 (I 0.5 at distance 0.5: weights 0.75 and 2)
+// and a triangle light after them in the list, as render/scene_arrays.cpp orders them:
+//  - L1 opposite L2: in the frame of the direction u toward L2 both lights' aimed pdfs are uniform
+//    in (a, phi), so chi-square over 32 x 16 (a, phi) cells against (1 - q) x HG integrated over
+//    each cell (midpoint rule, 8 x 8) + q x the cell's (a, phi) area / (2 pi^2);
+//  - L1 at 90 degrees from L2: the fraction of directions within 0.3 rad of u is q (s_2 0.3 / pi
+//    + the cap's integral of s_1 / (2 pi^2 sin a_1)) + (1 - q) x the cap's HG integral, within 4
+//    binomial standard errors: this one tells the lights' selection weights apart;
+//  - both: expectAimConsistent;
+//  - a grid medium whose box holds x but not the lights: no aiming (every weight 1, pdf = HG);
+//    with one light moved into the box, aiming again (weights other than 1).
+TEST(MediaSampling, AimedDirectionsMatchTheirPdf) {
+    ocl::Context& ctx = test::deviceContext();
+    const uint32_t N = 1000000;
+    const double g = 0.6, q = MEDIA_AIM_PROB;
+    const glm::vec3 x(0.1f, 0.2f, 0.3f), wo = glm::normalize(glm::vec3(0.3f, -0.5f, 0.8f));
+    const glm::vec3 u = glm::normalize(glm::vec3(1.0f, 0.4f, -0.3f)), v = glm::normalize(glm::cross(u, glm::vec3(0, 0, 1)));
+    dev::Medium homog{};
+    homog.type = MEDIUM_HOMOGENEOUS;
+    homog.g = (float)g;
+    dev::Light distant{}, triangle{};
+    distant.type = LIGHT_DISTANT;
+    distant.position = f4(glm::vec3(0, 0, 1));
+    distant.emission = f4(glm::vec3(1));
+    triangle.type = LIGHT_TRIANGLE;
+    triangle.position = f4(x + 0.1f * v);  // a point light here would have the largest weight
+    triangle.emission = f4(glm::vec3(100));
+    const double s1 = 0.75 / 2.75, s2 = 2.0 / 2.75;
+    const AxisFrame fr{glm::dvec3(u)};
+    auto hg = [&](glm::dvec3 w) { return hgRef(-glm::dot(glm::dvec3(wo), w), g); };
+    {
+        SCOPED_TRACE("L1 opposite L2");
+        std::vector<dev::Light> lights = {distant, pointLight(x - 2.0f * u, 3.0f), pointLight(x + 0.5f * u, 0.5f), triangle};
+        AimSamples s = sampleAim(ctx, homog, lights, x, wo, 71, N);
+        expectAimConsistent(s, lights, x, wo, g, N);
+        const int aBins = 32, pBins = 16;
+        std::vector<double> observed((size_t)aBins * pBins, 0.0), expected(observed.size());
+        for (uint32_t k = 0; k < N; ++k) {
+            glm::dvec3 wi = glm::normalize(s.wi(k));
+            int i = std::min(aBins - 1, (int)(fr.angle(wi) / M_PI * aBins));
+            int j = std::min(pBins - 1, (int)(fr.azimuth(wi) / (2 * M_PI) * pBins));
+            observed[(size_t)i * pBins + j] += 1.0;
+        }
+        const double da = M_PI / aBins, dp = 2 * M_PI / pBins;
+        for (int i = 0; i < aBins; ++i)
+            for (int j = 0; j < pBins; ++j)
+                expected[(size_t)i * pBins + j] =
+                    N * ((1 - q) * cellIntegral(fr, i * da, (i + 1) * da, j * dp, (j + 1) * dp, 8, hg) +
+                         q * da * dp / (2 * M_PI * M_PI));
+        test::Chi2Result r = test::chi2Test(observed, expected);
+        EXPECT_GT(r.pValue, kAlpha) << "chi2 " << r.statistic << " dof " << r.dof;
+    }
+    {
+        SCOPED_TRACE("L1 at 90 degrees from L2");
+        std::vector<dev::Light> lights = {distant, pointLight(x + 2.0f * v, 3.0f), pointLight(x + 0.5f * u, 0.5f), triangle};
+        AimSamples s = sampleAim(ctx, homog, lights, x, wo, 72, N);
+        expectAimConsistent(s, lights, x, wo, g, N);
+        const double cap = 0.3;
+        size_t inCap = 0;
+        for (uint32_t k = 0; k < N; ++k) inCap += fr.angle(glm::normalize(s.wi(k))) < cap;
+        const glm::dvec3 toL1(v);
+        double l1 = cellIntegral(fr, 0, cap, 0, 2 * M_PI, 200, [&](glm::dvec3 w) {
+            return 1.0 / (2 * M_PI * M_PI * glm::length(glm::cross(w, toL1)));
+        });
+        double p = q * (s2 * cap / M_PI + s1 * l1) + (1 - q) * cellIntegral(fr, 0, cap, 0, 2 * M_PI, 200, hg);
+        double se = std::sqrt(p * (1 - p) / N);
+        EXPECT_LT(std::abs(double(inCap) / N - p), 4 * se) << "fraction within " << cap << " rad of L2: " << double(inCap) / N
+                                                             << ", expected " << p << " +- " << se;
+    }
+    {
+        SCOPED_TRACE("grid medium: lights outside its box");
+        dev::Medium grid{};
+        grid.type = MEDIUM_GRID;
+        grid.g = (float)g;
+        grid.grid_from_world[0] = {1, 0, 0, 0};
+        grid.grid_from_world[1] = {0, 1, 0, 0};
+        grid.grid_from_world[2] = {0, 0, 1, 0};
+        grid.grid_lo = f4(glm::vec3(0.0f));
+        grid.grid_hi = f4(glm::vec3(1.0f));
+        std::vector<dev::Light> lights = {pointLight(glm::vec3(5.0f), 3.0f), pointLight(glm::vec3(0.5f, 0.5f, -0.5f), 1.0f)};
+        const uint32_t n = 10000;
+        AimSamples s = sampleAim(ctx, grid, lights, glm::vec3(0.5f), wo, 73, n);
+        size_t notOne = 0, pdfNeHg = 0;
+        for (uint32_t k = 0; k < n; ++k) {
+            notOne += s.weight(k) != 1.0f;
+            double h = hgRef(-glm::dot(glm::dvec3(wo), s.wi(k)), g);
+            pdfNeHg += !(std::abs(s.pdf(k) / h - 1.0) <= 1e-3);
+        }
+        EXPECT_EQ(notOne, 0u);
+        EXPECT_EQ(pdfNeHg, 0u);
+        lights[1].position = f4(glm::vec3(0.5f, 0.5f, 0.9f));
+        AimSamples inside = sampleAim(ctx, grid, lights, glm::vec3(0.5f), wo, 74, n);
+        size_t aimed = 0;
+        for (uint32_t k = 0; k < n; ++k) aimed += inside.weight(k) != 1.0f;
+        EXPECT_GT(aimed, n / 2) << "a light inside the box is aimed at";
     }
 }
 

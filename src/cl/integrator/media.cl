@@ -34,6 +34,7 @@
 #define KETTLE_INTEGRATOR_MEDIA_CL
 
 #include "integrator/scene_view.cl"
+#include "media/aim.cl"
 #include "media/equiangular.cl"
 #include "media/medium.cl"
 #include "media/phase.cl"
@@ -130,6 +131,14 @@ static inline bool media_eq_owns(const SceneView* sc, MediumSegment* seg, float3
     return media_eq_takes_part(sc, seg, y, e) && t <= e->b;
 }
 
+// The direction from a collision (media/aim.cl): aimed at point lights in MIS, the phase
+// function otherwise, so DELTA stays pbrt-v4's and Mitsuba 3's estimator.
+static inline bool media_aims(const SceneView* sc) { return sc->params->media_sampling == MEDIA_SAMPLING_MIS; }
+
+static inline float media_direction_pdf(const SceneView* sc, const Medium* m, float3 x, float3 wo, float3 wi) {
+    return media_aim_direction_pdf(&sc->lights, media_aims(sc), m, x, wo, wi);
+}
+
 // Technique A on the segment at path vertex `vertex`: the light scattered toward -d, to be
 // multiplied by the path throughput at o. Its bounce dimensions start at rng->dim (light
 // selection, light point, t); it draws only those it uses and starts its transmittance streams
@@ -183,7 +192,8 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     // Against C only (B stands aside); a point light has no C: weight 1, no distance pdf.
     bool with_phase = tech.phase && !point;
     float p_dist = with_phase ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
-    float w = power_heuristic(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, p_dist * f);
+    float p_dir = with_phase ? media_direction_pdf(sc, m, x, -seg->d, wi) : 0.0f;
+    float w = power_heuristic(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, p_dist * p_dir);
     if (!(w > 0.0f)) return (float3)(0.0f);
     Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
@@ -213,7 +223,7 @@ static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, M
     float f = phase_eval(-seg->d, ls.wi, m->g);
     float light_pdf = l->select_pdf * ls.pdf;
     bool with_phase = tech.phase && !ls.is_delta;
-    float w = power_heuristic(light_pdf, with_phase ? f : 0.0f);  // against C: p_dist cancels
+    float w = power_heuristic(light_pdf, with_phase ? media_direction_pdf(sc, m, x, -seg->d, ls.wi) : 0.0f);  // against C: p_dist cancels
     if (!(w > 0.0f)) return (float3)(0.0f);
     float3 T = scene_transmittance(sc, x, ls.wi, ls.distance, seg->medium, false, shadow_rng, rays);
     return T * ls.radiance * (f * w / light_pdf);

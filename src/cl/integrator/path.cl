@@ -97,11 +97,13 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                                                     (float4)(u_light_a, u_light_b), &shadow_rng, rays);
                     float3 x = ray.o + ev.t * ray.d;
                     float3 wi;
-                    rng_next(rng);  // the surface's lobe dimension: keeps the direction's dimensions
-                    float phase_pdf = phase_sample(-ray.d, med.g, rng_next2(rng), &wi);
-                    // phase_sample's weight is 1 (its pdf is the phase function itself).
+                    float u_choice = rng_next(rng);  // the surface's lobe dimension
+                    float dir_weight;
+                    float dir_pdf = media_aim_sample(&sc->lights, media_aims(sc), &med, x, -ray.d, u_choice,
+                                                      rng_next2(rng), &wi, &dir_weight);
+                    beta *= dir_weight;
                     prev_delta = false;
-                    prev_pdf = phase_pdf;
+                    prev_pdf = dir_pdf;
                     prev_p = x;
                     prev_medium = true;
                     prev_seg = seg;

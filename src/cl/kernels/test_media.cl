@@ -1,11 +1,12 @@
 // For tests: the media samplers in bulk (tests/media_sampling_test.cpp), so the host can hold them
 // against their pdfs (chi-square) and against exact answers: equi-angular distances (and pdfs),
-// Henyey-Greenstein directions (and pdfs), delta-tracking collisions, ratio-tracking
+// Henyey-Greenstein directions (and pdfs), directions aimed at point lights (and pdfs), delta-tracking collisions, ratio-tracking
 // transmittance, the deterministic distance pdf and the grid's trilinear density. One sample per
 // work item, from rng_make(i, 0, seed); every kernel guards its index against `count`.
 #include "shared/types.h"
 #include "common/kernel.h"
 #include "common/rng.cl"
+#include "media/aim.cl"
 #include "media/equiangular.cl"
 #include "media/medium.cl"
 #include "media/phase.cl"
@@ -105,4 +106,24 @@ KETTLE_KERNEL void test_majorant_depth_end(__global const Medium* medium, __glob
     if (i >= count) return;
     const Medium m = *medium;
     out[i] = medium_majorant_depth_end(density, &m, o.xyz, d.xyz, q[i].x, q[i].y, q[i].z);
+}
+
+// Directions from x in `medium` aimed at lights[0, light_count) (media/aim.cl, aiming on):
+// out[2i] = (wi, pdf returned by the sampler), out[2i+1] = (weight, media_aim_direction_pdf(wi), 0, 0).
+KETTLE_KERNEL void test_media_aim_sample(__global const Medium* medium, __global const Light* lights, uint light_count,
+                                         float4 x, float4 wo, uint seed, __global float4* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    const Medium m = *medium;
+    LightSet ls;  // media/aim.cl reads only the lights and their count
+    ls.lights = lights;
+    ls.count = light_count;
+    Rng rng = rng_make(i, 0u, seed);
+    float u_choice = rng_next(&rng);
+    float2 u = rng_next2(&rng);
+    float3 wi;
+    float weight;
+    float pdf = media_aim_sample(&ls, true, &m, x.xyz, wo.xyz, u_choice, u, &wi, &weight);
+    out[2 * i] = (float4)(wi, pdf);
+    out[2 * i + 1] = (float4)(weight, media_aim_direction_pdf(&ls, true, &m, x.xyz, wo.xyz, wi), 0.0f, 0.0f);
 }

@@ -104,6 +104,14 @@ static inline bool medium_clip(const Medium* m, float3 o, float3 d, float tmax, 
     return clip_ray_to_box(g.o, g.d, m->grid_lo.xyz, m->grid_hi.xyz, t0, t1);
 }
 
+// Whether p lies where the medium can be nonzero: anywhere for a homogeneous medium, in the box
+// for a grid.
+static inline bool medium_box_contains(const Medium* m, float3 p) {
+    if (m->type != MEDIUM_GRID) return true;
+    float3 q = medium_grid_ray(m, p, (float3)(0.0f)).o;
+    return all(q >= m->grid_lo.xyz) && all(q <= m->grid_hi.xyz);
+}
+
 // Trilinear density at grid coordinate p: samples at integer coordinates, 0 beyond them.
 static inline float medium_grid_density(__global const float* density, const Medium* m, float3 p) {
     if (!all_finite3(p)) return 0.0f;

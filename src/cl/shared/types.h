@@ -133,6 +133,9 @@ typedef struct {
 // Voxels per side of a majorant cell: fine enough to skip a plume's empty space, coarse enough
 // that a walk crosses few cells.
 #define MEDIUM_MAJORANT_CELL 4.0f
+// The probability that a direction from a medium collision is aimed at a point light rather than
+// phase sampled (media/aim.cl; here for the tests).
+#define MEDIA_AIM_PROB 0.5f
 
 #define LIGHT_POINT 0u
 #define LIGHT_DISTANT 1u
