@@ -307,15 +307,15 @@ def git_rev():
     return r.stdout.strip()
 
 
-def curve(rows, case, tech):
-    """Mean time and mean relMSE per spp level."""
+def curve(rows, case, tech, stat=np.mean):
+    """Mean time and relMSE (mean over the repeats, or `stat`) per spp level."""
     by = {}
     for r in rows:
         if r["case"] == case and r["technique"] == tech:
             by.setdefault(r["spp"], []).append(r)
     spp = sorted(by)
     t = np.array([np.mean([r["time_s"] for r in by[s]]) for s in spp])
-    e = np.array([np.mean([r["relmse"] for r in by[s]]) for s in spp])
+    e = np.array([stat([r["relmse"] for r in by[s]]) for s in spp])
     return np.array(spp), t, e
 
 
@@ -339,15 +339,22 @@ def efficiency(t, e, n=3):
     return float(np.median((e * t)[-n:]))
 
 
-def analyse(rows, a, floors, meta):
+# The summaries by two statistics of each level's repeats. The mean is relMSE's expectation, but
+# with a point light inside a scattering medium every collision estimator's variance is infinite
+# (next-event estimation at a collision r from the light weighs 1 / r^2): a level's mean over a
+# few repeats then swings by orders of magnitude with the one render that drew a collision near the
+# light (delta tracking at 128 spp in run 12: 0.68, 1.7, 578). The median over the repeats is the
+# error a render typically has; it is kinder to the heavier-tailed technique.
+
+def analyse_stat(rows, a, floors, stat):
     summary = {}
     for c in a.cases:
         techs = list(TECHS) + (list(CYCLES_TECHS) if c == PEER_CASE and any(r["renderer"] == "cycles" for r in rows) else [])
-        _, td, ed = curve(rows, c, "delta")
+        _, td, ed = curve(rows, c, "delta", stat)
         target = float(ed[-1])
         s = {"target_relmse": target, "ref_floor": floors[c], "techniques": {}}
         for tech in techs:
-            spp, t, e = curve(rows, c, tech)
+            spp, t, e = curve(rows, c, tech, stat)
             tt, how = time_to(t, e, target)
             if tech == "delta":
                 tt, how = float(t[-1]), "its final level (the target's definition)"
@@ -368,6 +375,15 @@ def analyse(rows, a, floors, meta):
             s["kettle_best_over_cycles_best_equal_time_relmse"] = kb / cb
             s["cycles_ref_floor"] = floors.get("cycles")
         summary[c] = s
+    return summary
+
+
+def analyse(rows, a, floors, meta):
+    """The mean's summary, with the median's under each case's "median"."""
+    summary = analyse_stat(rows, a, floors, np.mean)
+    by_median = analyse_stat(rows, a, floors, np.median)
+    for c in summary:
+        summary[c]["median"] = by_median[c]
     return summary
 
 
@@ -399,12 +415,15 @@ def write_outputs(a, rows, meta, summary, floors):
         for tech, v in s["techniques"].items():
             L.append(f"| {tech} | {fmt(v['time_to_target_s'])} | {v['how']} | {fmt(v['time_to_target_fit_s'])} | "
                      f"{v['final_spp']} | {fmt(v['final_time_s'])} | {fmt(v['final_relmse'])} |")
-        L += ["", f"delta / mis time to target: {fmt(s['delta_over_mis_interp'])} (interpolated), "
-              f"{fmt(s['delta_over_mis_fit'])} (fit). mis / best single technique: "
-              f"{fmt(s['mis_over_best_single_interp'])} (interpolated), {fmt(s['mis_over_best_single_fit'])} (fit)."]
+        for name, v in (("mean", s), ("median", s["median"])):
+            L += ["", f"By the {name} of the repeats: delta / mis time to target {fmt(v['delta_over_mis_interp'])} "
+                  f"(interpolated), {fmt(v['delta_over_mis_fit'])} (fit); mis / best single technique "
+                  f"{fmt(v['mis_over_best_single_interp'])} (interpolated), {fmt(v['mis_over_best_single_fit'])} (fit)."]
         if "kettle_best_over_cycles_best_equal_time_relmse" in s:
             L += ["", f"kettle's best / Cycles' best relMSE at equal time (C/t fits): "
-                  f"{fmt(s['kettle_best_over_cycles_best_equal_time_relmse'])} (Cycles reference floor {fmt(s['cycles_ref_floor'])})."]
+                  f"{fmt(s['kettle_best_over_cycles_best_equal_time_relmse'])} by the mean, "
+                  f"{fmt(s['median']['kettle_best_over_cycles_best_equal_time_relmse'])} by the median "
+                  f"(Cycles reference floor {fmt(s['cycles_ref_floor'])})."]
         L.append("")
     if "cycles" in meta:
         L += ["## Cycles' and kettle's converged images", "", "```", json.dumps({k: v for k, v in meta["cycles"].items()}, indent=1), "```", ""]
