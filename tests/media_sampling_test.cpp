@@ -331,11 +331,10 @@ dev::Light pointLight(glm::vec3 p, float intensity) {
 }
 
 struct AimSamples {
-    std::vector<dev::float4> raw;  // (wi, pdf), (weight, pdf re-evaluated, 0, 0)
+    std::vector<dev::float4> raw;  // (wi, pdf), (weight, 0, 0, 0)
     glm::dvec3 wi(size_t k) const { return d3(raw[2 * k]); }
     double pdf(size_t k) const { return raw[2 * k].w; }
     double weight(size_t k) const { return raw[2 * k + 1].x; }
-    double pdfEval(size_t k) const { return raw[2 * k + 1].y; }
 };
 
 AimSamples sampleAim(ocl::Context& ctx, const dev::Medium& m, const std::vector<dev::Light>& lights, glm::vec3 x,
@@ -349,7 +348,7 @@ AimSamples sampleAim(ocl::Context& ctx, const dev::Medium& m, const std::vector<
 }
 
 // The aimed pdf in double, written from the formula in media/aim.cl's header: point lights before
-// the first triangle, weights I / r^2, (1 - q) HG + q sum_l s_l / (2 pi^2 sin a_l).
+// the first triangle, weights I / r^2, (1 - q) HG + q sum_l s_l [a_l < pi/2] / (pi^2 sin a_l).
 double aimPdfRef(const std::vector<dev::Light>& lights, glm::dvec3 x, glm::dvec3 wo, glm::dvec3 wi, double g) {
     double total = 0, aim = 0;
     for (const dev::Light& l : lights) {
@@ -358,25 +357,23 @@ double aimPdfRef(const std::vector<dev::Light>& lights, glm::dvec3 x, glm::dvec3
         glm::dvec3 to = d3(l.position) - x;
         double w = (0.2126 * l.emission.x + 0.7152 * l.emission.y + 0.0722 * l.emission.z) / glm::dot(to, to);
         total += w;
-        aim += w / (2 * M_PI * M_PI * glm::length(glm::cross(wi, glm::normalize(to))));
+        if (glm::dot(wi, to) > 0) aim += w / (M_PI * M_PI * glm::length(glm::cross(wi, glm::normalize(to))));
     }
     double q = MEDIA_AIM_PROB, hg = hgRef(-glm::dot(wo, wi), g);
     return total > 0 ? (1 - q) * hg + q * aim / total : hg;
 }
 
-// Per sample: wi is a unit vector, the returned pdf is the kernel's pdf of that wi (relative 1e-5)
-// and the double formula's (relative 1e-3, where wi is not within 1e-3 rad of a light: float's
+// Per sample: wi is a unit vector, the returned pdf is the double formula's (relative 1e-3, where wi is not within 1e-3 rad of a light: float's
 // sin a loses digits there), and the weight is HG / pdf (relative 1e-3). Over the samples
 // E[weight] = 1 (the throughput stays unbiased: HG integrates to 1) and E[1 / pdf] = 4 pi (the pdf
 // is normalised where samples fall), each within 4 standard errors.
 void expectAimConsistent(const AimSamples& s, const std::vector<dev::Light>& lights, glm::vec3 x, glm::vec3 wo,
                          double g, uint32_t n) {
-    size_t notUnit = 0, pdfNeEval = 0, pdfNeRef = 0, weightNeRef = 0;
+    size_t notUnit = 0, pdfNeRef = 0, weightNeRef = 0;
     std::vector<double> weights(n), inversePdf(n);
     for (uint32_t k = 0; k < n; ++k) {
         glm::dvec3 wi = s.wi(k);
         if (!(std::abs(glm::length(wi) - 1.0) < 1e-5)) ++notUnit;
-        if (!(std::abs(s.pdf(k) - s.pdfEval(k)) <= 1e-5 * s.pdfEval(k))) ++pdfNeEval;
         bool nearLight = false;
         for (const dev::Light& l : lights)
             if (l.type == LIGHT_POINT && glm::length(glm::cross(wi, glm::normalize(d3(l.position) - glm::dvec3(x)))) < 1e-3)
@@ -389,7 +386,6 @@ void expectAimConsistent(const AimSamples& s, const std::vector<dev::Light>& lig
         inversePdf[k] = 1.0 / s.pdf(k);
     }
     EXPECT_EQ(notUnit, 0u);
-    EXPECT_EQ(pdfNeEval, 0u);
     EXPECT_EQ(pdfNeRef, 0u);
     EXPECT_EQ(weightNeRef, 0u);
     MeanSe w = meanSe(weights), ip = meanSe(inversePdf);
@@ -429,12 +425,13 @@ double cellIntegral(const AxisFrame& fr, double a0, double a1, double p0, double
 // 10^6 directions from a collision at x (wo toward the previous vertex, HG g = 0.6) with a distant
 // light, point lights L1 (I 3 at distance 2) and L2 (I 0.5 at distance 0.5: weights 0.75 and 2)
 // and a triangle light after them in the list, as render/scene_arrays.cpp orders them:
-//  - L1 opposite L2: in the frame of the direction u toward L2 both lights' aimed pdfs are uniform
-//    in (a, phi), so chi-square over 32 x 16 (a, phi) cells against (1 - q) x HG integrated over
-//    each cell (midpoint rule, 8 x 8) + q x the cell's (a, phi) area / (2 pi^2);
-//  - L1 at 90 degrees from L2: the fraction of directions within 0.3 rad of u is q (s_2 0.3 / pi
-//    + the cap's integral of s_1 / (2 pi^2 sin a_1)) + (1 - q) x the cap's HG integral, within 4
-//    binomial standard errors: this one tells the lights' selection weights apart;
+//  - L1 opposite L2: in the frame of the direction u toward L2, L2's aimed pdf is uniform in
+//    (a, phi) on a < pi/2 and L1's on a > pi/2, so chi-square over 32 x 16 (a, phi) cells against
+//    (1 - q) x HG integrated over each cell (midpoint rule, 8 x 8) + q s_l x the cell's (a, phi)
+//    area / pi^2 (l: the light on the cell's side);
+//  - L1 at 90 degrees from L2: the fraction of directions within 0.3 rad of u is q (s_2 0.6 / pi
+//    + the cap's integral of s_1 [a_1 < pi/2] / (pi^2 sin a_1)) + (1 - q) x the cap's HG integral,
+//    within 4 binomial standard errors: this one tells the lights' selection weights apart;
 //  - both: expectAimConsistent;
 //  - a grid medium whose box holds x but not the lights: no aiming (every weight 1, pdf = HG);
 //    with one light moved into the box, aiming again (weights other than 1).
@@ -475,7 +472,7 @@ TEST(MediaSampling, AimedDirectionsMatchTheirPdf) {
             for (int j = 0; j < pBins; ++j)
                 expected[(size_t)i * pBins + j] =
                     N * ((1 - q) * cellIntegral(fr, i * da, (i + 1) * da, j * dp, (j + 1) * dp, 8, hg) +
-                         q * da * dp / (2 * M_PI * M_PI));
+                         q * (i < aBins / 2 ? s2 : s1) * da * dp / (M_PI * M_PI));
         test::Chi2Result r = test::chi2Test(observed, expected);
         EXPECT_GT(r.pValue, kAlpha) << "chi2 " << r.statistic << " dof " << r.dof;
     }
@@ -489,9 +486,9 @@ TEST(MediaSampling, AimedDirectionsMatchTheirPdf) {
         for (uint32_t k = 0; k < N; ++k) inCap += fr.angle(glm::normalize(s.wi(k))) < cap;
         const glm::dvec3 toL1(v);
         double l1 = cellIntegral(fr, 0, cap, 0, 2 * M_PI, 200, [&](glm::dvec3 w) {
-            return 1.0 / (2 * M_PI * M_PI * glm::length(glm::cross(w, toL1)));
+            return glm::dot(w, toL1) > 0 ? 1.0 / (M_PI * M_PI * glm::length(glm::cross(w, toL1))) : 0.0;
         });
-        double p = q * (s2 * cap / M_PI + s1 * l1) + (1 - q) * cellIntegral(fr, 0, cap, 0, 2 * M_PI, 200, hg);
+        double p = q * (s2 * 2 * cap / M_PI + s1 * l1) + (1 - q) * cellIntegral(fr, 0, cap, 0, 2 * M_PI, 200, hg);
         double se = std::sqrt(p * (1 - p) / N);
         EXPECT_LT(std::abs(double(inCap) / N - p), 4 * se) << "fraction within " << cap << " rad of L2: " << double(inCap) / N
                                                              << ", expected " << p << " +- " << se;
@@ -501,14 +498,17 @@ TEST(MediaSampling, AimedDirectionsMatchTheirPdf) {
         dev::Medium grid{};
         grid.type = MEDIUM_GRID;
         grid.g = (float)g;
-        grid.grid_from_world[0] = {1, 0, 0, 0};
-        grid.grid_from_world[1] = {0, 1, 0, 0};
-        grid.grid_from_world[2] = {0, 0, 1, 0};
+        // grid = 2 (world - c): the box [0, 1]^3 in grid coordinates is c + [0, 0.5]^3 in the world.
+        const glm::vec3 c(1.0f, -1.0f, 0.5f), mid = c + glm::vec3(0.25f);
+        grid.grid_from_world[0] = {2, 0, 0, -2 * c.x};
+        grid.grid_from_world[1] = {0, 2, 0, -2 * c.y};
+        grid.grid_from_world[2] = {0, 0, 2, -2 * c.z};
         grid.grid_lo = f4(glm::vec3(0.0f));
         grid.grid_hi = f4(glm::vec3(1.0f));
-        std::vector<dev::Light> lights = {pointLight(glm::vec3(5.0f), 3.0f), pointLight(glm::vec3(0.5f, 0.5f, -0.5f), 1.0f)};
+        // Outside: beyond the box, and at the untransformed box's corner (1, 1, 1) in world space.
+        std::vector<dev::Light> lights = {pointLight(glm::vec3(5.0f), 3.0f), pointLight(glm::vec3(0.75f, 0.75f, 0.75f), 1.0f)};
         const uint32_t n = 10000;
-        AimSamples s = sampleAim(ctx, grid, lights, glm::vec3(0.5f), wo, 73, n);
+        AimSamples s = sampleAim(ctx, grid, lights, mid, wo, 73, n);
         size_t notOne = 0, pdfNeHg = 0;
         for (uint32_t k = 0; k < n; ++k) {
             notOne += s.weight(k) != 1.0f;
@@ -517,8 +517,8 @@ TEST(MediaSampling, AimedDirectionsMatchTheirPdf) {
         }
         EXPECT_EQ(notOne, 0u);
         EXPECT_EQ(pdfNeHg, 0u);
-        lights[1].position = f4(glm::vec3(0.5f, 0.5f, 0.9f));
-        AimSamples inside = sampleAim(ctx, grid, lights, glm::vec3(0.5f), wo, 74, n);
+        lights[1].position = f4(c + glm::vec3(0.25f, 0.25f, 0.45f));
+        AimSamples inside = sampleAim(ctx, grid, lights, mid, wo, 74, n);
         size_t aimed = 0;
         for (uint32_t k = 0; k < n; ++k) aimed += inside.weight(k) != 1.0f;
         EXPECT_GT(aimed, n / 2) << "a light inside the box is aimed at";

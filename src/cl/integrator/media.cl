@@ -3,9 +3,10 @@
 //   A  equi-angular: a light and a point y on it first, then t in proportion to 1 / |x(t) - y|^2
 //      (point and triangle lights; Kulla & Fajardo 2012), at the segment itself;
 //   B  distance + light: t by delta tracking, then next-event estimation at the collision;
-//   C  distance + phase: t by delta tracking, then the phase function's direction hits a light.
+//   C  distance + phase: t by delta tracking, then a direction from the collision hits a light:
+//      the phase function's, or in MIS aimed at the point lights (media_aims, media/aim.cl).
 // Their pdfs at a sample (t, w toward light point y) are
-//   A: p_eq(t | y) p_light(w),  B: p_dist(t) p_light(w),  C: p_dist(t) p_phase(w),
+//   A: p_eq(t | y) p_light(w),  B: p_dist(t) p_light(w),  C: p_dist(t) p_dir(w),
 // with p_light in solid angle at x(t) (selection included) and p_dist medium_distance_pdf. Which
 // techniques share a (t, w) depends on whether A takes part for the segment and light point
 // (media_eq_takes_part), and on its part of the segment: A and C (B stands aside) on A's part,
@@ -131,12 +132,18 @@ static inline bool media_eq_owns(const SceneView* sc, MediumSegment* seg, float3
     return media_eq_takes_part(sc, seg, y, e) && t <= e->b;
 }
 
-// The direction from a collision (media/aim.cl): aimed at point lights in MIS, the phase
-// function otherwise, so DELTA stays pbrt-v4's and Mitsuba 3's estimator.
-static inline bool media_aims(const SceneView* sc) { return sc->params->media_sampling == MEDIA_SAMPLING_MIS; }
+// Whether the direction from a collision that makes `depth` scattering events (media/aim.cl)
+// is aimed at point lights: in MIS, where the next segment still estimates light (a point light
+// cannot be hit); otherwise it is the phase function's, so DELTA stays pbrt-v4's and Mitsuba 3's
+// estimator.
+static inline bool media_aims(const SceneView* sc, uint depth) {
+    return sc->params->media_sampling == MEDIA_SAMPLING_MIS && depth < sc->params->max_depth;
+}
 
-static inline float media_direction_pdf(const SceneView* sc, const Medium* m, float3 x, float3 wo, float3 wi) {
-    return media_aim_direction_pdf(&sc->lights, media_aims(sc), m, x, wo, wi);
+// Technique C's direction pdf at a collision on `seg` (the depth it makes: seg->depth + 1).
+static inline float media_direction_pdf(const SceneView* sc, const Medium* m, const MediumSegment* seg, float3 x,
+                                        float3 wi) {
+    return media_aim_direction_pdf(&sc->lights, media_aims(sc, seg->depth + 1u), m, x, -seg->d, wi);
 }
 
 // Technique A on the segment at path vertex `vertex`: the light scattered toward -d, to be
@@ -192,7 +199,7 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     // Against C only (B stands aside); a point light has no C: weight 1, no distance pdf.
     bool with_phase = tech.phase && !point;
     float p_dist = with_phase ? medium_distance_pdf(sc->medium_density, m, seg->o, seg->d, t) : 0.0f;
-    float p_dir = with_phase ? media_direction_pdf(sc, m, x, -seg->d, wi) : 0.0f;
+    float p_dir = with_phase ? media_direction_pdf(sc, m, seg, x, wi) : 0.0f;
     float w = power_heuristic(MEDIA_EQ_WEIGHT * pdf_t * light_pdf, p_dist * p_dir);
     if (!(w > 0.0f)) return (float3)(0.0f);
     Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
@@ -223,24 +230,24 @@ static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, M
     float f = phase_eval(-seg->d, ls.wi, m->g);
     float light_pdf = l->select_pdf * ls.pdf;
     bool with_phase = tech.phase && !ls.is_delta;
-    float w = power_heuristic(light_pdf, with_phase ? media_direction_pdf(sc, m, x, -seg->d, ls.wi) : 0.0f);  // against C: p_dist cancels
+    float w = power_heuristic(light_pdf, with_phase ? media_direction_pdf(sc, m, seg, x, ls.wi) : 0.0f);  // against C: p_dist cancels
     if (!(w > 0.0f)) return (float3)(0.0f);
     float3 T = scene_transmittance(sc, x, ls.wi, ls.distance, seg->medium, false, shadow_rng, rays);
     return T * ls.radiance * (f * w / light_pdf);
 }
 
 // Technique C's weight for light `l` hit at y (light_pdf: its solid-angle pdf from the collision,
-// selection included) by the phase-sampled direction (pdf phase_pdf) from collision t on seg.
+// selection included) by the direction (pdf dir_pdf, media_direction_pdf) from collision t on seg.
 static inline float media_phase_hit_weight(const SceneView* sc, __global const Light* l, MediumSegment* seg,
-                                           float t, float phase_pdf, float light_pdf, float3 y) {
+                                           float t, float dir_pdf, float light_pdf, float3 y) {
     MediaTechniques tech = media_techniques(sc->params, l->type);
     if (!tech.phase) return 0.0f;
     EquiAngular e;
     if (!tech.eq || !media_eq_owns(sc, seg, y, t, &e))
-        return power_heuristic(phase_pdf, tech.dist ? light_pdf : 0.0f);  // p_dist cancels
+        return power_heuristic(dir_pdf, tech.dist ? light_pdf : 0.0f);  // p_dist cancels
     Medium m = sc->media[seg->medium];  // against A alone
     float p_dist = medium_distance_pdf(sc->medium_density, &m, seg->o, seg->d, t);
-    return power_heuristic(p_dist * phase_pdf, MEDIA_EQ_WEIGHT * equiangular_pdf(&e, t) * light_pdf);
+    return power_heuristic(p_dist * dir_pdf, MEDIA_EQ_WEIGHT * equiangular_pdf(&e, t) * light_pdf);
 }
 
 #endif

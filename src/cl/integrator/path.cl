@@ -1,6 +1,7 @@
 // Unidirectional volumetric path tracer: next-event estimation at every non-delta vertex (one
-// light, by its select_pdf), BSDF or phase sampling to continue, MIS (power heuristic) between
-// the two wherever both can reach a light (infinite and area lights), Russian roulette. In media
+// light, by its select_pdf), BSDF or phase sampling to continue (in MIS, medium directions are
+// also aimed at point lights: media/aim.cl), MIS (power heuristic) between the two wherever both
+// can reach a light (infinite and area lights), Russian roulette. In media
 // (integrator/media.cl) delta tracking finds the collisions and equi-angular sampling adds its
 // own estimate of the light along each segment. maxdepth counts scattering events, surface and
 // medium, as in pbrt-v4. params->mis_mode can switch either technique off (tests, charts).
@@ -99,7 +100,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                     float3 wi;
                     float u_choice = rng_next(rng);  // the surface's lobe dimension
                     float dir_weight;
-                    float dir_pdf = media_aim_sample(&sc->lights, media_aims(sc), &med, x, -ray.d, u_choice,
+                    float dir_pdf = media_aim_sample(&sc->lights, media_aims(sc, depth), &med, x, -ray.d, u_choice,
                                                       rng_next2(rng), &wi, &dir_weight);
                     beta *= dir_weight;
                     prev_delta = false;

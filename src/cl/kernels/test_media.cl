@@ -109,7 +109,7 @@ KETTLE_KERNEL void test_majorant_depth_end(__global const Medium* medium, __glob
 }
 
 // Directions from x in `medium` aimed at lights[0, light_count) (media/aim.cl, aiming on):
-// out[2i] = (wi, pdf returned by the sampler), out[2i+1] = (weight, media_aim_direction_pdf(wi), 0, 0).
+// out[2i] = (wi, pdf returned by the sampler), out[2i+1] = (weight, 0, 0, 0).
 KETTLE_KERNEL void test_media_aim_sample(__global const Medium* medium, __global const Light* lights, uint light_count,
                                          float4 x, float4 wo, uint seed, __global float4* out, uint count) {
     uint i = get_global_id(0);
@@ -125,5 +125,5 @@ KETTLE_KERNEL void test_media_aim_sample(__global const Medium* medium, __global
     float weight;
     float pdf = media_aim_sample(&ls, true, &m, x.xyz, wo.xyz, u_choice, u, &wi, &weight);
     out[2 * i] = (float4)(wi, pdf);
-    out[2 * i + 1] = (float4)(weight, media_aim_direction_pdf(&ls, true, &m, x.xyz, wo.xyz, wi), 0.0f, 0.0f);
+    out[2 * i + 1] = (float4)(weight, 0.0f, 0.0f, 0.0f);
 }

@@ -1,13 +1,15 @@
 // Directions from a medium collision, aimed at point lights: the phase function, or with
-// probability MEDIA_AIM_PROB (shared/types.h) a point light chosen in proportion to I / r^2 (luminance), with the
-// angle a between wi and the direction to it uniform in [0, pi] and the azimuth uniform, so
-//   p_aim(wi) = sum_l s_l / (2 pi^2 sin a_l(wi)),   s_l = (I_l / r_l^2) / sum_k I_k / r_k^2.
+// probability MEDIA_AIM_PROB (shared/types.h) a point light chosen in proportion to I / r^2
+// (luminance), with the angle a between wi and the direction to it uniform in [0, pi/2] and the
+// azimuth uniform, so
+//   p_aim(wi) = sum_l s_l [a_l(wi) < pi/2] / (pi^2 sin a_l(wi)),   s_l = (I_l / r_l^2) / sum_k I_k / r_k^2.
 // Why: equi-angular sampling on the next segment estimates the light scattered along it as about
 // theta / D, D the segment's closest approach to the light; phase sampling draws segments passing
 // within D of a light at distance R with probability ~ (D / R)^2, so that estimate's variance
 // diverges like log D (the fireflies of a light inside steam under multiple scattering). With
-// p_aim ~ 1 / sin a ~ R / D, theta / D over the pdf stays bounded. Where the scene has no point
-// light the sampler is the phase function alone.
+// p_aim ~ 1 / sin a ~ R / D, theta / D over the pdf stays bounded. Directions away from the light
+// (a > pi/2) pass nowhere near it: the phase function alone covers them. Where no point light
+// counts, the sampler is the phase function alone.
 #ifndef KETTLE_MEDIA_AIM_CL
 #define KETTLE_MEDIA_AIM_CL
 
@@ -45,8 +47,9 @@ static inline float media_aim_pdf(const LightSet* lset, const Medium* m, float3 
         float w = media_aim_light_weight(&lset->lights[i], m, x, &axis);
         if (!(w > 0.0f)) continue;
         sum += w;
+        if (!(dot(wi, axis) > 0.0f)) continue;  // the hemisphere away from the light
         float sin_a = length(cross(wi, axis));  // accurate where wi points at the light
-        pdf += w / (2.0f * PI_F * PI_F * fmax(sin_a, 1e-30f));
+        pdf += w / (PI_F * PI_F * fmax(sin_a, 1e-30f));
     }
     *total = sum;
     return sum > 0.0f ? pdf / sum : 0.0f;
@@ -86,7 +89,7 @@ static inline float media_aim_sample(const LightSet* lset, bool aim, const Mediu
             acc += w;
             if (pick < acc) break;
         }
-        float a = PI_F * u.x, phi = 2.0f * PI_F * u.y, sin_a = sin(a);
+        float a = 0.5f * PI_F * u.x, phi = 2.0f * PI_F * u.y, sin_a = sin(a);
         *wi = frame_to_world(frame_from_normal(axis), (float3)(sin_a * cos(phi), sin_a * sin(phi), cos(a)));
     } else {
         phase_sample(wo, g, u, wi);

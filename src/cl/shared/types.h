@@ -135,7 +135,7 @@ typedef struct {
 #define MEDIUM_MAJORANT_CELL 4.0f
 // The probability that a direction from a medium collision is aimed at a point light rather than
 // phase sampled (media/aim.cl; here for the tests).
-#define MEDIA_AIM_PROB 0.5f
+#define MEDIA_AIM_PROB 0.75f
 
 #define LIGHT_POINT 0u
 #define LIGHT_DISTANT 1u
