@@ -363,10 +363,10 @@ double aimPdfRef(const std::vector<dev::Light>& lights, glm::dvec3 x, glm::dvec3
     return total > 0 ? (1 - q) * hg + q * aim / total : hg;
 }
 
-// Per sample: wi is a unit vector, the returned pdf is the double formula's (relative 1e-3, where wi is not within 1e-3 rad of a light: float's
-// sin a loses digits there), and the weight is HG / pdf (relative 1e-3). Over the samples
-// E[weight] = 1 (the throughput stays unbiased: HG integrates to 1) and E[1 / pdf] = 4 pi (the pdf
-// is normalised where samples fall), each within 4 standard errors.
+// Per sample: wi is a unit vector, the returned pdf is the double formula's (relative 1e-3, away
+// from a light's direction and its hemisphere's edge) and the weight is HG / pdf (relative 1e-3).
+// Over the samples E[weight] = 1 (the throughput stays unbiased: HG integrates to 1) and
+// E[1 / pdf] = 4 pi (the pdf is normalised where samples fall), each within 4 standard errors.
 void expectAimConsistent(const AimSamples& s, const std::vector<dev::Light>& lights, glm::vec3 x, glm::vec3 wo,
                          double g, uint32_t n) {
     size_t notUnit = 0, pdfNeRef = 0, weightNeRef = 0;
@@ -374,10 +374,14 @@ void expectAimConsistent(const AimSamples& s, const std::vector<dev::Light>& lig
     for (uint32_t k = 0; k < n; ++k) {
         glm::dvec3 wi = s.wi(k);
         if (!(std::abs(glm::length(wi) - 1.0) < 1e-5)) ++notUnit;
+        // Where float cannot tell the formula's cases apart: wi within 1e-3 rad of a light (sin a
+        // loses digits) or of the hemisphere's edge (a = pi/2, where the aimed pdf starts).
         bool nearLight = false;
-        for (const dev::Light& l : lights)
-            if (l.type == LIGHT_POINT && glm::length(glm::cross(wi, glm::normalize(d3(l.position) - glm::dvec3(x)))) < 1e-3)
-                nearLight = true;
+        for (const dev::Light& l : lights) {
+            if (l.type != LIGHT_POINT) continue;
+            glm::dvec3 axis = glm::normalize(d3(l.position) - glm::dvec3(x));
+            if (glm::length(glm::cross(wi, axis)) < 1e-3 || std::abs(glm::dot(wi, axis)) < 1e-3) nearLight = true;
+        }
         double ref = aimPdfRef(lights, x, wo, wi, g);
         if (!nearLight && !(std::abs(s.pdf(k) / ref - 1.0) <= 1e-3)) ++pdfNeRef;
         double weightRef = hgRef(-glm::dot(glm::dvec3(wo), wi), g) / s.pdf(k);
@@ -449,7 +453,7 @@ TEST(MediaSampling, AimedDirectionsMatchTheirPdf) {
     distant.position = f4(glm::vec3(0, 0, 1));
     distant.emission = f4(glm::vec3(1));
     triangle.type = LIGHT_TRIANGLE;
-    triangle.position = f4(x + 0.1f * v);  // a point light here would have the largest weight
+    triangle.position = f4(x + 0.1f * v);  // not a point light: no weight, however near
     triangle.emission = f4(glm::vec3(100));
     const double s1 = 0.75 / 2.75, s2 = 2.0 / 2.75;
     const AxisFrame fr{glm::dvec3(u)};
@@ -505,7 +509,8 @@ TEST(MediaSampling, AimedDirectionsMatchTheirPdf) {
         grid.grid_from_world[2] = {0, 0, 2, -2 * c.z};
         grid.grid_lo = f4(glm::vec3(0.0f));
         grid.grid_hi = f4(glm::vec3(1.0f));
-        // Outside: beyond the box, and at the untransformed box's corner (1, 1, 1) in world space.
+        // Outside: beyond the box, and at (0.75, 0.75, 0.75), which a test ignoring the transform
+        // would find inside.
         std::vector<dev::Light> lights = {pointLight(glm::vec3(5.0f), 3.0f), pointLight(glm::vec3(0.75f, 0.75f, 0.75f), 1.0f)};
         const uint32_t n = 10000;
         AimSamples s = sampleAim(ctx, grid, lights, mid, wo, 73, n);
@@ -521,7 +526,7 @@ TEST(MediaSampling, AimedDirectionsMatchTheirPdf) {
         AimSamples inside = sampleAim(ctx, grid, lights, mid, wo, 74, n);
         size_t aimed = 0;
         for (uint32_t k = 0; k < n; ++k) aimed += inside.weight(k) != 1.0f;
-        EXPECT_GT(aimed, n / 2) << "a light inside the box is aimed at";
+        EXPECT_GT(aimed, n / 2) << "a light inside the box is aimed at (weights other than 1)";
     }
 }
 

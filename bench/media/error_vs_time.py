@@ -64,6 +64,8 @@ def parse_args(argv=None):
     p.add_argument("--work", help="default /tmp/bench-media/NAME")
     p.add_argument("--docs", default=os.path.join(ROOT, "docs", "media"))
     p.add_argument("--smoke", action="store_true", help="60x80, ladders to 32, references 2 x 512, 2 repeats")
+    p.add_argument("--reanalyse", action="store_true",
+                   help="render nothing: re-read --docs/NAME.{csv,json} of an earlier run and rewrite its tables and charts")
     a = p.parse_args(argv)
     if a.smoke:
         a.width, a.height, a.max_spp, a.ref_spp, a.repeats = 60, 80, 32, 512, 2
@@ -160,8 +162,30 @@ def read_cycles(path):
     return exr.read_rgb(path)[:, ::-1, :]
 
 
+def reanalyse(a):
+    """The tables and charts again from an earlier run's CSV and JSON (its settings, not argv's)."""
+    base = os.path.join(a.docs, a.name)
+    meta = json.load(open(base + ".json"))
+    for k, v in meta["args"].items():
+        if k not in ("docs", "name", "reanalyse"):
+            setattr(a, k, v)
+    import csv
+    rows = []
+    for r in csv.DictReader(open(base + ".csv")):
+        r["spp"], r["seed"] = int(r["spp"]), int(r["seed"])
+        r["time_s"], r["relmse"] = float(r["time_s"]), float(r["relmse"])
+        r["wall_s"] = float(r["wall_s"]) if r["wall_s"] else None
+        rows.append(r)
+    floors = {c: v["ref_floor"] for c, v in meta["cases"].items()}
+    if "cycles" in meta and "ref_floor" in meta["cycles"]:
+        floors["cycles"] = meta["cycles"]["ref_floor"]
+    write_outputs(a, rows, meta, analyse(rows, a, floors, meta), floors)
+
+
 def main(argv=None):
     a = parse_args(argv)
+    if a.reanalyse:
+        return reanalyse(a)
     os.makedirs(a.work, exist_ok=True)
     os.makedirs(a.docs, exist_ok=True)
     scenes = cases.write_all(a.width, a.height, a.cases)
@@ -320,7 +344,7 @@ def curve(rows, case, tech, stat=np.mean):
 
 
 def time_to(t, e, target):
-    """Time at which the mean curve first reaches `target` (log-log interpolation); outside the
+    """Time at which the curve (of means or medians) first reaches `target` (log-log interpolation); outside the
     measured range, extrapolated with relMSE ~ 1/t from the nearest end. Returns (time, how)."""
     if len(t) == 0:
         return None, "none"
@@ -416,7 +440,7 @@ def write_outputs(a, rows, meta, summary, floors):
             L.append(f"| {tech} | {fmt(v['time_to_target_s'])} | {v['how']} | {fmt(v['time_to_target_fit_s'])} | "
                      f"{v['final_spp']} | {fmt(v['final_time_s'])} | {fmt(v['final_relmse'])} |")
         for name, v in (("mean", s), ("median", s["median"])):
-            L += ["", f"By the {name} of the repeats: delta / mis time to target {fmt(v['delta_over_mis_interp'])} "
+            L += ["", f"By the {name} of the repeats (target {fmt(v['target_relmse'])}): delta / mis time to target {fmt(v['delta_over_mis_interp'])} "
                   f"(interpolated), {fmt(v['delta_over_mis_fit'])} (fit); mis / best single technique "
                   f"{fmt(v['mis_over_best_single_interp'])} (interpolated), {fmt(v['mis_over_best_single_fit'])} (fit)."]
         if "kettle_best_over_cycles_best_equal_time_relmse" in s:

@@ -230,7 +230,8 @@ static inline float3 media_collision_nee(const SceneView* sc, const Medium* m, M
     float f = phase_eval(-seg->d, ls.wi, m->g);
     float light_pdf = l->select_pdf * ls.pdf;
     bool with_phase = tech.phase && !ls.is_delta;
-    float w = power_heuristic(light_pdf, with_phase ? media_direction_pdf(sc, m, seg, x, ls.wi) : 0.0f);  // against C: p_dist cancels
+    float p_dir = with_phase ? media_direction_pdf(sc, m, seg, x, ls.wi) : 0.0f;
+    float w = power_heuristic(light_pdf, p_dir);  // against C: p_dist cancels
     if (!(w > 0.0f)) return (float3)(0.0f);
     float3 T = scene_transmittance(sc, x, ls.wi, ls.distance, seg->medium, false, shadow_rng, rays);
     return T * ls.radiance * (f * w / light_pdf);

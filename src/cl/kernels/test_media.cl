@@ -1,8 +1,9 @@
 // For tests: the media samplers in bulk (tests/media_sampling_test.cpp), so the host can hold them
 // against their pdfs (chi-square) and against exact answers: equi-angular distances (and pdfs),
-// Henyey-Greenstein directions (and pdfs), directions aimed at point lights (and pdfs), delta-tracking collisions, ratio-tracking
-// transmittance, the deterministic distance pdf and the grid's trilinear density. One sample per
-// work item, from rng_make(i, 0, seed); every kernel guards its index against `count`.
+// Henyey-Greenstein directions (and pdfs), directions aimed at point lights (and pdfs),
+// delta-tracking collisions, ratio-tracking transmittance, the deterministic distance pdf and the
+// grid's trilinear density. One sample per work item, from rng_make(i, 0, seed); every kernel
+// guards its index against `count`.
 #include "shared/types.h"
 #include "common/kernel.h"
 #include "common/rng.cl"
