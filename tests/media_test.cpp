@@ -528,7 +528,10 @@ AttributeEnd
 // lies beyond A's part, so a second one makes that part short: one dense voxel in each majorant
 // cell over a faint haze (the majorant reaches depth 4 about 0.2 inside the grid's face, two
 // voxels; the true depth through the grid is 0.5-0.7), with the near light just outside that face.
-// mis must agree with delta tracking and with equi-angular alone (expectImagesAgree).
+// The first scene's cloud is grey, so A's transmittance comes from the path's own collision there
+// (media_eq_camera_transmittance: a factor 0.7 on that collision's distance fails the test), the
+// second's coloured (ratio tracked). mis must agree with delta tracking and with equi-angular
+// alone (expectImagesAgree).
 TEST(Media, MisSplitAgreesWithDeltaOnACloudWithNearAndFarLights) {
     const int n = 12;
     std::string density;
@@ -541,7 +544,7 @@ TEST(Media, MisSplitAgreesWithDeltaOnACloudWithNearAndFarLights) {
                 density += std::to_string(v) + " ";
             }
     const std::string scene = R"(
-MakeNamedMedium "cloud" "string type" "uniformgrid" "rgb sigma_a" [0.05 0.1 0.2] "rgb sigma_s" [1.5 1.3 1.0]
+MakeNamedMedium "cloud" "string type" "uniformgrid" "rgb sigma_a" [0.1 0.1 0.1] "rgb sigma_s" [1.3 1.3 1.3]
     "integer nx" 12 "integer ny" 12 "integer nz" 12 "point3 p0" [-0.6 -0.6 -0.6] "point3 p1" [0.6 0.6 0.6]
     "float density" [)" + density + R"(]
 LookAt 0 -3 0.3  0 0 0  0 0 1
@@ -572,6 +575,10 @@ AttributeEnd
     std::string hazeScene = scene;
     hazeScene.replace(hazeScene.find(density), density.size(), spiky);
     hazeScene.replace(hazeScene.find("[0.9 -0.5 0.3]"), 14, "[0.1 -0.65 0.1]");
+    // Coloured, so mis's A ratio tracks its transmittance here; the grey first scene takes it from
+    // the path's own collision (media_eq_camera_transmittance).
+    const std::string grey = "\"rgb sigma_a\" [0.1 0.1 0.1] \"rgb sigma_s\" [1.3 1.3 1.3]";
+    hazeScene.replace(hazeScene.find(grey), grey.size(), "\"rgb sigma_a\" [0.05 0.1 0.2] \"rgb sigma_s\" [1.5 1.3 1.0]");
     Scene h = parseSceneString(hazeScene, "haze.pbrt");
     imgs.clear();
     names.clear();

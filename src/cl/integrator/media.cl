@@ -19,7 +19,9 @@
 //   MARCH: as EQUIANGULAR, with ray-marched transmittances (biased; for charts of that bias).
 // Transmittances come from params->transmittance: by default (TRANSMITTANCE_MIXED, MIS and
 // EQUIANGULAR) the unbiased ray march of media/medium.cl on A's camera segment and shadow ray in
-// single scattering, ratio tracking everywhere else; ratio tracking everywhere for DELTA.
+// single scattering; in MIS under multiple scattering in a grey grid, the path's own collision
+// on A's segment (media_eq_camera_transmittance); ratio tracking everywhere else, and everywhere
+// for DELTA.
 // params->mis_mode removes C (light only) or the light-sampling techniques for non-delta lights
 // (BSDF only), as on surfaces. In MIS, A takes part on the camera's own segments in single
 // scattering short of majorant depth MEDIA_EQ_DEPTH, and on other segments that subtend at least
@@ -146,14 +148,35 @@ static inline float media_direction_pdf(const SceneView* sc, const Medium* m, co
     return media_aim_direction_pdf(&sc->lights, media_aims(sc, seg->depth + 1u), m, x, -seg->d, wi);
 }
 
+// A's transmittance from the segment's start a to its sample t. Under multiple scattering in a
+// grey grid (by default, TRANSMITTANCE_MIXED): whether the path's own delta-tracking collision
+// on the segment (t_free; INFINITY: none) lies beyond t, which happens with probability
+// T(a, t) exactly (real collisions have density sigma_t T): free, where ratio tracking walks
+// the majorant cells again. On the plume lit from inside at maxdepth 8 it had mis's relMSE
+// (6.7e-2 against 6.8e-2: A's part ends at majorant depth MEDIA_EQ_DEPTH, so T stays large) in
+// 0.88x the time (bench/media/compare_variants.py, 64 spp, 6 rounds). Chromatic media (the
+// collisions follow the channels' mean), homogeneous ones (T exact) and single scattering (the
+// march) keep scene_medium_transmittance.
+static inline float3 media_eq_camera_transmittance(const SceneView* sc, const Medium* m, const MediumSegment* seg,
+                                                   float t, float t_free, Rng* r) {
+    __global const RenderParams* p = sc->params;
+    float3 st = m->sigma_a.xyz + m->sigma_s.xyz;
+    bool grey = st.x == st.y && st.y == st.z;
+    if (m->type == MEDIUM_GRID && grey && p->max_depth > 1u && p->transmittance == TRANSMITTANCE_MIXED &&
+        p->media_sampling == MEDIA_SAMPLING_MIS)
+        return (float3)(t < t_free ? 1.0f : 0.0f);
+    return scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, true, r);
+}
+
 // Technique A on the segment at path vertex `vertex`: the light scattered toward -d, to be
 // multiplied by the path throughput at o. Its bounce dimensions start at rng->dim (light
 // selection, light point, t); it draws only those it uses and starts its transmittance streams
 // only once it has a sample: where A stands aside (in MIS) it costs a light selection,
 // a setup (and a light-point draw for a triangle light) and at most one walk of the segment's
-// majorant cells (shared with B's decisions).
+// majorant cells (shared with B's decisions). t_free: the path's real collision on the segment
+// (INFINITY: none), for media_eq_camera_transmittance.
 static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m, MediumSegment* seg, Rng* rng,
-                                           uint vertex, uint* rays) {
+                                           uint vertex, float t_free, uint* rays) {
     const LightSet* lset = &sc->lights;
     uint dim0 = rng->dim, pair = (dim0 + 2u) & ~1u;  // selection at dim0, the point's pair, then t
     if (lset->count == 0u) return (float3)(0.0f);
@@ -204,7 +227,7 @@ static inline float3 media_equiangular_nee(const SceneView* sc, const Medium* m,
     if (!(w > 0.0f)) return (float3)(0.0f);
     Rng camera_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_CAMERA_T);
     Rng shadow_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_EQ_SHADOW);
-    float3 T_camera = scene_medium_transmittance(sc, m, seg->o, seg->d, seg->a, t, true, &camera_rng);
+    float3 T_camera = media_eq_camera_transmittance(sc, m, seg, t, t_free, &camera_rng);
     float3 T_light = scene_transmittance(sc, x, wi, r, seg->medium, true, &shadow_rng, rays);
     return T_camera * T_light * sigma_s * radiance_over * (f * w / pdf_t);
 }

@@ -79,11 +79,11 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
             rng->dim = RNG_CAMERA_DIMS + vertex * RNG_DIMS_PER_BOUNCE + 11u;  // past the vertex's own
             if (medium_clip(&med, ray.o, ray.d, t_hit, &seg.a, &seg.b)) {
                 seg.b_eq = -1.0f;  // walked when a decision needs it (media_segment_eq_end)
-                if (depth < prm->max_depth && prm->media_sampling != MEDIA_SAMPLING_DELTA) {
-                    L += beta * media_equiangular_nee(sc, &med, &seg, rng, vertex, rays);
-                }
                 Rng track_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_TRACK);
                 MediumEvent ev = medium_sample_distance(sc->medium_density, &med, ray.o, ray.d, t_hit, &track_rng);
+                if (depth < prm->max_depth && prm->media_sampling != MEDIA_SAMPLING_DELTA) {
+                    L += beta * media_equiangular_nee(sc, &med, &seg, rng, vertex, ev.scattered ? ev.t : INFINITY, rays);
+                }
                 beta *= ev.weight;
                 if (!(max_component(beta) > 0.0f)) break;
                 rng_start_bounce(rng, vertex);
