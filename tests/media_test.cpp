@@ -519,7 +519,7 @@ AttributeEnd
 // estimation (B) in mis (media_eq_takes_part in integrator/media.cl): per segment and light point
 // A takes part or not, by the segment's angle at the light, and its part of the segment ends at
 // majorant depth 4, where B takes over. A 12^3 grid (3 majorant cells per axis) holds a dense
-// ball (majorant depth ~6 through it) beside a faint uniform haze, lit by a point light beside
+// ball (majorant depth ~5 through it) beside a faint uniform haze, lit by a point light beside
 // the ball (large angles: A, up to depth 4 through the ball), a far point light (small angles:
 // B) and a triangle light (A against phase sampling); maxdepth 2, so the camera's segments go
 // through these rules too (in single scattering A takes every camera segment short of depth 4;

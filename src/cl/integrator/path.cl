@@ -68,8 +68,9 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         float t_hit = h.prim == ~0u ? INFINITY : h.t;
 
         if (medium != MEDIUM_NONE) {
-            // The segment to the hit (or to infinity) lies in `medium`: light scattered along it
-            // by equi-angular sampling, then delta tracking for a collision to continue from.
+            // The segment to the hit (or to infinity) lies in `medium`: delta tracking for a
+            // collision to continue from, and the light scattered along it by equi-angular
+            // sampling (which may use that collision for its transmittance).
             Medium med = sc->media[medium];
             MediumSegment seg;
             seg.o = ray.o;
@@ -82,7 +83,10 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                 Rng track_rng = rng_medium_stream(rng, vertex, MEDIUM_STREAM_TRACK);
                 MediumEvent ev = medium_sample_distance(sc->medium_density, &med, ray.o, ray.d, t_hit, &track_rng);
                 if (depth < prm->max_depth && prm->media_sampling != MEDIA_SAMPLING_DELTA) {
-                    L += beta * media_equiangular_nee(sc, &med, &seg, rng, vertex, ev.scattered ? ev.t : INFINITY, rays);
+                    // The path's real collision (none: INFINITY; 0 where tracking gave up, as
+                    // ratio tracking does) for A's transmittance.
+                    float t_free = ev.scattered ? ev.t : (all_zero3(ev.weight) ? 0.0f : INFINITY);
+                    L += beta * media_equiangular_nee(sc, &med, &seg, rng, vertex, t_free, rays);
                 }
                 beta *= ev.weight;
                 if (!(max_component(beta) > 0.0f)) break;
