@@ -15,6 +15,7 @@
 // alpha = 0.01 with the Sidak correction. Mean checks: |mean - exact| < 4 standard errors. Seeds are
 // fixed, so every run draws the same numbers.
 #include "device_fixture.h"
+#include "scene/spectrum.h"
 #include "shared/types.h"
 #include "statistics.h"
 
@@ -266,6 +267,23 @@ double hgMuIntegral(double m0, double m1, double g) {
     return (1.0 - g * g) / (4.0 * M_PI * g) * (F(m1) - F(m0));
 }
 
+// A frame around unit `axis`, for angles (a, phi) measured from it.
+struct AxisFrame {
+    glm::dvec3 axis, t, b;
+    explicit AxisFrame(glm::dvec3 n) : axis(n) {
+        t = glm::normalize(glm::cross(n, std::abs(n.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0)));
+        b = glm::cross(n, t);
+    }
+    glm::dvec3 dir(double a, double phi) const {
+        return std::sin(a) * (std::cos(phi) * t + std::sin(phi) * b) + std::cos(a) * axis;
+    }
+    double angle(glm::dvec3 w) const { return std::acos(std::max(-1.0, std::min(1.0, glm::dot(w, axis)))); }
+    double azimuth(glm::dvec3 w) const {
+        double phi = std::atan2(glm::dot(w, b), glm::dot(w, t));
+        return phi < 0 ? phi + 2 * M_PI : phi;
+    }
+};
+
 // For each g in {0, 0.5, 0.9, -0.7, 1e-4}, 10^6 directions for one wo: chi-square over 64 x 16
 // (mu, phi) cells, mu = -dot(wo, wi) (the cosine between the directions of travel before and after
 // scattering, light arriving along -wi and leaving along wo), phi around -wo in a host frame, against
@@ -279,8 +297,7 @@ TEST(MediaSampling, HenyeyGreensteinMatchesItsPdf) {
     const uint32_t N = 1000000;
     const int muBins = 64, phiBins = 16;
     const glm::dvec3 wo = glm::normalize(glm::dvec3(0.3, -0.5, 0.8));
-    // A host frame around the direction of travel -wo, for phi.
-    const glm::dvec3 axis = -wo, t0 = glm::normalize(glm::cross(axis, glm::dvec3(0, 0, 1))), b0 = glm::cross(axis, t0);
+    const AxisFrame fr{-wo};  // a host frame around the direction of travel -wo, for phi
     uint32_t seed = 40;
     for (double g : {0.0, 0.5, 0.9, -0.7, 1e-4}) {
         SCOPED_TRACE("g " + std::to_string(g));
@@ -299,8 +316,7 @@ TEST(MediaSampling, HenyeyGreensteinMatchesItsPdf) {
             backward += mu < 0.0;
             if (!(std::abs(pdf - eval) <= 1e-5 * eval)) ++pdfNeEval;
             if (!(std::abs(pdf / hgRef(mu, g) - 1.0) <= 1e-3)) ++pdfNeRef;
-            double phi = std::atan2(glm::dot(wi, b0), glm::dot(wi, t0));
-            if (phi < 0) phi += 2 * M_PI;
+            double phi = fr.azimuth(wi);
             int i = std::min(muBins - 1, (int)((mu + 1.0) / 2.0 * muBins)), j = std::min(phiBins - 1, (int)(phi / (2 * M_PI) * phiBins));
             observed[(size_t)i * phiBins + j] += 1.0;
         }
@@ -355,7 +371,7 @@ double aimPdfRef(const std::vector<dev::Light>& lights, glm::dvec3 x, glm::dvec3
         if (l.type == LIGHT_TRIANGLE) break;
         if (l.type != LIGHT_POINT) continue;
         glm::dvec3 to = d3(l.position) - x;
-        double w = (0.2126 * l.emission.x + 0.7152 * l.emission.y + 0.0722 * l.emission.z) / glm::dot(to, to);
+        double w = luminance(d3(l.emission)) / glm::dot(to, to);
         total += w;
         if (glm::dot(wi, to) > 0) aim += w / (M_PI * M_PI * glm::length(glm::cross(wi, glm::normalize(to))));
     }
@@ -396,23 +412,6 @@ void expectAimConsistent(const AimSamples& s, const std::vector<dev::Light>& lig
     EXPECT_LT(std::abs(w.mean - 1.0), 4.0 * w.se) << "mean weight " << w.mean << " +- " << w.se;
     EXPECT_LT(std::abs(ip.mean - 4 * M_PI), 4.0 * ip.se) << "mean 1 / pdf " << ip.mean << " +- " << ip.se;
 }
-
-// A frame around unit `axis`, for angles (a, phi) measured from it.
-struct AxisFrame {
-    glm::dvec3 axis, t, b;
-    explicit AxisFrame(glm::dvec3 n) : axis(n) {
-        t = glm::normalize(glm::cross(n, std::abs(n.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0)));
-        b = glm::cross(n, t);
-    }
-    glm::dvec3 dir(double a, double phi) const {
-        return std::sin(a) * (std::cos(phi) * t + std::sin(phi) * b) + std::cos(a) * axis;
-    }
-    double angle(glm::dvec3 w) const { return std::acos(std::max(-1.0, std::min(1.0, glm::dot(w, axis)))); }
-    double azimuth(glm::dvec3 w) const {
-        double phi = std::atan2(glm::dot(w, b), glm::dot(w, t));
-        return phi < 0 ? phi + 2 * M_PI : phi;
-    }
-};
 
 // ∫ f(dir(a, phi)) sin a da dphi over [a0, a1] x [p0, p1], midpoint rule on m x m points.
 template <class F>

@@ -154,9 +154,9 @@ static inline float media_direction_pdf(const SceneView* sc, const Medium* m, co
 // T(a, t) exactly (real collisions have density sigma_t T): free, where ratio tracking walks
 // the majorant cells again. On the plume lit from inside at maxdepth 8 it had ratio tracking's
 // relMSE (median 2.84e-2 against 2.90e-2: A's part ends at majorant depth MEDIA_EQ_DEPTH, so T
-// stays large) in 0.86x the time (bench/media/compare_variants.py, 128 spp, 6 rounds). Chromatic media (the
-// collisions follow the channels' mean), homogeneous ones (T exact) and single scattering (the
-// march) keep scene_medium_transmittance.
+// stays large) in 0.86x the time (bench/media/compare_variants.py, 128 spp, 6 rounds). Chromatic
+// media (the collisions follow the channels' mean), homogeneous ones (T exact) and single
+// scattering (the march) keep scene_medium_transmittance.
 static inline float3 media_eq_camera_transmittance(const SceneView* sc, const Medium* m, const MediumSegment* seg,
                                                    float t, float t_free, Rng* r) {
     __global const RenderParams* p = sc->params;

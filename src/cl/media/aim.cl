@@ -38,6 +38,15 @@ static inline uint media_aim_light_end(const LightSet* lset) {
     return n;
 }
 
+// The point lights' summed weight from x (0: no aiming from x).
+static inline float media_aim_total(const LightSet* lset, const Medium* m, float3 x) {
+    float sum = 0.0f;
+    float3 axis;
+    uint end = media_aim_light_end(lset);
+    for (uint i = 0u; i < end; ++i) sum += media_aim_light_weight(&lset->lights[i], m, x, &axis);
+    return sum;
+}
+
 // p_aim(wi) from x (solid angle); *total is the lights' summed weight (0: no aiming from x).
 static inline float media_aim_pdf(const LightSet* lset, const Medium* m, float3 x, float3 wi, float* total) {
     float sum = 0.0f, pdf = 0.0f;
@@ -69,12 +78,7 @@ static inline float media_aim_direction_pdf(const LightSet* lset, bool aim, cons
 static inline float media_aim_sample(const LightSet* lset, bool aim, const Medium* m, float3 x, float3 wo,
                                      float u_choice, float2 u, float3* wi, float* weight) {
     float g = m->g;
-    float total = 0.0f;
-    uint end = aim ? media_aim_light_end(lset) : 0u;
-    for (uint i = 0u; i < end; ++i) {
-        float3 axis;
-        total += media_aim_light_weight(&lset->lights[i], m, x, &axis);
-    }
+    float total = aim ? media_aim_total(lset, m, x) : 0.0f;
     if (!(total > 0.0f)) {
         *weight = 1.0f;
         return phase_sample(wo, g, u, wi);
@@ -82,6 +86,7 @@ static inline float media_aim_sample(const LightSet* lset, bool aim, const Mediu
     if (u_choice < MEDIA_AIM_PROB) {
         float pick = (u_choice / MEDIA_AIM_PROB) * total, acc = 0.0f;
         float3 axis = (float3)(0.0f, 0.0f, 1.0f), a_i;
+        uint end = media_aim_light_end(lset);
         for (uint i = 0u; i < end; ++i) {
             float w = media_aim_light_weight(&lset->lights[i], m, x, &a_i);
             if (!(w > 0.0f)) continue;
