@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 namespace kettle {
 namespace {
@@ -137,6 +138,67 @@ TEST(GlintRender, EveryLightReachesTheGlint) {
         m.material = 0;
         s.meshes.push_back(m);
     }), 0.0);
+}
+
+
+// --glint-footprint pixel: a camera ray's hit queries the whole pixel filter's footprint centred
+// on the pixel, so the samples of a pixel all see the same glints and differ only in where they
+// hit (the light's and the camera's directions, a fraction of a pixel apart). Its noise must be a
+// small fraction of that of whole-pixel footprints centred on each jittered sample (full with
+// footprint spp 1), which see the glints move in and out of their footprints. A centre off by the
+// sample's own offset (sign flipped) puts the pixel mode's noise above the full mode's.
+TEST(GlintRender, PixelFootprintsGiveEverySampleOfAPixelTheSameGlints) {
+    SceneNormalMap bumpy = fieldNormalMap(256, [](glm::vec2 uv) {
+        return glm::vec2(0.15f * std::sin(2.0f * 3.14159265f * 23.0f * uv.x + 3.0f * uv.y),
+                         0.15f * std::cos(2.0f * 3.14159265f * 19.0f * uv.y - 2.0f * uv.x));
+    });
+    Scene s = plateScene(bumpy, true);
+    s.filter.type = SceneFilter::Type::Box;
+    s.filter.xRadius = s.filter.yRadius = 0.5f;
+    auto renderWith = [&](uint32_t mode, int footprintSpp, int spp) {
+        Renderer r(deviceContext(), s);
+        RenderOptions o;
+        o.spp = spp;
+        o.seed = 3;
+        o.glintFootprintMode = mode;
+        o.glintFootprintSpp = footprintSpp;
+        RenderStats stats;
+        Image img = r.render(o, stats);
+        EXPECT_EQ(stats.nonfinite, 0u);
+        return img;
+    };
+    auto relativeNoise = [&](uint32_t mode) {
+        Image img = renderWith(mode, 1, 32);
+        double var = 0, sq = 0;
+        for (size_t i = 0; i < img.rgb.size(); ++i) {
+            var += img.varianceRgb[i];
+            sq += double(img.rgb[i]) * img.rgb[i];
+        }
+        EXPECT_GT(sq, 0.0);
+        return var / sq;
+    };
+    double pixel = relativeNoise(GLINT_FOOTPRINT_PIXEL), full = relativeNoise(GLINT_FOOTPRINT_FULL);
+    std::printf("relative variance of the pixel estimates: pixel footprints %.3g, per-sample footprints %.3g\n",
+                pixel, full);
+    EXPECT_LT(pixel, 0.05 * full);
+    // And the pixel's footprint is the filter's: its image lies nearer the box pixel's average of
+    // tiny jittered footprints (1/64 of the pixel each) than footprints of twice its variance do
+    // (whole-pixel footprints on jittered samples). A point footprint at the pixel's centre is 10x
+    // further away, twice the variance at the centre as far as the jittered whole-pixel ones.
+    Image box = renderWith(GLINT_FOOTPRINT_FULL, 64, 512), wide = renderWith(GLINT_FOOTPRINT_FULL, 1, 512);
+    Image centred = renderWith(GLINT_FOOTPRINT_PIXEL, 1, 8);
+    auto distance = [&](const Image& a) {  // relative squared distance to `box`
+        double d = 0, n = 0;
+        for (size_t i = 0; i < a.rgb.size(); ++i) {
+            d += std::pow(double(a.rgb[i]) - box.rgb[i], 2.0);
+            n += std::pow(double(box.rgb[i]), 2.0);
+        }
+        return d / n;
+    };
+    double near = distance(centred), far = distance(wide);
+    std::printf("relative squared distance to the box average: pixel footprints %.3g, jittered whole-pixel %.3g\n",
+                near, far);
+    EXPECT_LT(near, 0.5 * far);
 }
 
 }  // namespace kettle

@@ -69,6 +69,9 @@ def parse_args(argv=None):
     p.add_argument("--glint-pixelsamples", default=str(cases.PIXELSAMPLES),
                    help="the glint scenes' Sampler pixelsamples, which sets kettle's glint footprint (1/N of the "
                         "pixel): a number (default 16, as scenes/glints.pbrt) or 'spp' (each render's own spp)")
+    p.add_argument("--glint-footprint", default="full", choices=["full", "axes", "pixel"],
+                   help="kettle's --glint-footprint for the glint material (pixel: one whole-pixel footprint "
+                        "per pixel, so --glint-pixelsamples only sets the footprints past the first bounce)")
     p.add_argument("--keep-renders", action="store_true",
                    help="keep every ladder render's EXR (default: only the top level's first)")
     p.add_argument("--mitsuba-variant", help="default llvm_ad_rgb, falling back to scalar_rgb")
@@ -187,7 +190,8 @@ class Bench:
             if keep:
                 renderers.write_exr(out, img)
             return img, sec, wall, out if keep else ""
-        img, sec, wall = renderers.kettle_render(self.scene(case, method, spp), spp, seed, out)
+        extra = ["--glint-footprint", self.a.glint_footprint] if method == "glint" else []
+        img, sec, wall = renderers.kettle_render(self.scene(case, method, spp), spp, seed, out, extra=extra)
         if not keep:
             os.remove(out)
         return img, sec, wall, out if keep else ""
@@ -202,6 +206,8 @@ class Bench:
         os.makedirs(os.path.dirname(path), exist_ok=True)
         want = {"spp": 2 * half, "width": self.a.width, "height": self.a.height, "case": case, "method": method,
                 "scene_digest": self.digest(case, method)}
+        if method == "glint":
+            want["glint_footprint"] = self.a.glint_footprint
         if self.a.reuse_references and os.path.exists(meta) and os.path.exists(path):
             with open(meta) as f:
                 m = json.load(f)
@@ -364,7 +370,8 @@ class Bench:
         info = {"date": datetime.datetime.now().isoformat(timespec="seconds"), "host": platform.node(),
                 "cpus": os.cpu_count(), "loadavg_at_end": os.getloadavg(), "mitsuba_variant": self.mitsuba_variant,
                 "resolution": [self.a.width, self.a.height], "ref_spp": self.a.ref, "max_spp": self.a.top,
-                "glint_pixelsamples": self.a.glint_pixelsamples, "repeats": self.a.repeats}
+                "glint_pixelsamples": self.a.glint_pixelsamples,
+                "glint_footprint": self.a.glint_footprint, "repeats": self.a.repeats}
         try:
             import mitsuba
             info["mitsuba_version"] = mitsuba.__version__
@@ -402,7 +409,7 @@ class Bench:
              f"{' '.join(f'{x:.2f}' for x in info['loadavg_at_end'])}; {self.a.width}x{self.a.height}; "
              f"Mitsuba {info.get('mitsuba_version', '?')} variant {info['mitsuba_variant']}; "
              f"references {info['ref_spp']} spp; ladders to {info['max_spp']} spp; glint pixelsamples "
-             f"{info['glint_pixelsamples']}; repeats {info['repeats']} (up to 8 at cheap levels).", "",
+             f"{info['glint_pixelsamples']}; glint footprint {info.get('glint_footprint', 'full')}; repeats {info['repeats']} (up to 8 at cheap levels).", "",
              "Each method's relMSE (`kettle compare`'s) is against its own reference. Target: kettle brute "
              "force's final error (its top spp). Time: kettle's own `render X s`; Mitsuba's mi.render "
              "without JIT compilation. Curves: the mean relMSE of the repeats at each spp. Time to the target: "

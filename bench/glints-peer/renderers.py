@@ -72,12 +72,14 @@ def write_exr(path, rgb):
 _RENDER_RE = re.compile(r"render ([0-9.]+) s")
 
 
-def kettle_render(scene, spp, seed, outfile, nice=0, retries=30):
-    """One kettle process. Returns (image, kettle's reported render seconds, process wall seconds).
-    kettle prints the render time with 2 decimals (10 ms resolution). While ./build/kettle is
-    being rebuilt (missing or failing to start), wait and retry."""
+def kettle_render(scene, spp, seed, outfile, nice=0, retries=30, extra=()):
+    """One kettle process (`extra`: more `kettle render` options). Returns (image, kettle's
+    reported render seconds, process wall seconds). kettle prints the render time with 2 decimals
+    (10 ms resolution). While ./build/kettle is being rebuilt (missing or failing to start), wait
+    and retry."""
     cmd = ([] if not nice else ["nice", "-n", str(nice)]) + [KETTLE, "render", scene, "--spp", str(spp),
-                                                              "--seed", str(seed), "--outfile", outfile, "--quiet"]
+                                                              "--seed", str(seed), "--outfile", outfile, "--quiet",
+                                                              *extra]
     for attempt in range(retries):
         t0 = time.perf_counter()
         try:

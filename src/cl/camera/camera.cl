@@ -18,6 +18,8 @@ typedef struct {
     bool has_differentials;
     float cone_width;   // footprint width at o
     float cone_spread;  // growth of the width per unit distance (radians)
+    float2 film_offset; // a camera ray's offset from its pixel's centre (pixels), for footprints
+                        // centred on the pixel (GLINT_FOOTPRINT_PIXEL)
 } Ray;
 
 static inline float2 sample_concentric_disk(float2 u) {
@@ -49,7 +51,10 @@ static inline float3 camera_to_world_dir(__global const RenderParams* p, float3 
     return p->camera_right.xyz * v.x + p->camera_up.xyz * v.y + p->camera_forward.xyz * v.z;
 }
 
-static inline Ray camera_generate_ray(__global const RenderParams* p, float rx, float ry, float2 u_lens) {
+// The camera ray through raster position pixel_centre + film_offset.
+static inline Ray camera_generate_ray(__global const RenderParams* p, float2 pixel_centre, float2 film_offset,
+                                      float2 u_lens) {
+    float rx = pixel_centre.x + film_offset.x, ry = pixel_centre.y + film_offset.y;
     float2 lens = p->lens_radius * sample_concentric_disk(u_lens);
     float3 o, d, ox, dx, oy, dy;
     camera_ray_camera_space(p, rx, ry, lens, &o, &d);
@@ -65,6 +70,7 @@ static inline Ray camera_generate_ray(__global const RenderParams* p, float rx, 
     r.has_differentials = true;
     r.cone_width = 0.0f;  // pinhole; a lens's own blur is not a footprint the glints should filter
     r.cone_spread = 2.0f * p->screen_y / (float)p->height;  // one pixel at z = 1
+    r.film_offset = film_offset;
     return r;
 }
 

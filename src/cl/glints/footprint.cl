@@ -7,6 +7,12 @@
 // - GLINT_FOOTPRINT_AXES: the seed project's rule: major axis along the longer differential,
 //   minor the shorter one's part perpendicular to it, each reaching two standard deviations
 //   (sigma = |d| / 2, so 3x the variance of the full rule at the same scale).
+// - GLINT_FOOTPRINT_PIXEL: at a camera ray's hit, Sigma_p = var_x d_x d_x^T + var_y d_y d_y^T
+//   with var the pixel filter's variance per axis, centred where the pixel centre's ray meets the
+//   surface (to first order: uv - (du/dx) ox - (du/dy) oy, o the sample's film offset). Every
+//   sample of a pixel then makes the same query: the glints are integrated over the pixel in
+//   closed form rather than by the jittered samples (Yan et al.'s one footprint per pixel). Hits
+//   past the first bounce, which have no pixel of their own, keep FULL's rule.
 // - A hit without differentials (zero, NaN) gets the smallest footprint.
 // - The largest standard deviation is capped at GLINT_FOOTPRINT_MAX_SIGMA (shape kept): the
 //   jittered sample positions still cover the pixel, so the capped footprint only trades noise
@@ -59,6 +65,20 @@ static inline GlintQuery glint_query_for_hit(__global const GlintMap* maps, uint
     float2 frac = ok ? p - fl : (float2)(NAN);
     float4 sigma_p = glint_footprint(duvdx * size, duvdy * size, scale, mode);
     return glint_query_make(map, (int2)((int)fl.x, (int)fl.y), frac, sigma_p, sigma_r);
+}
+
+// The query of a path's hit: `camera_hit` when the hit still carries the camera ray's
+// differentials (its first hit), `film_offset` that ray's offset from its pixel's centre.
+static inline GlintQuery glint_query_for_path_hit(__global const RenderParams* prm, __global const GlintMap* maps,
+                                                  uint map, float2 uv, float2 duvdx, float2 duvdy, bool camera_hit,
+                                                  float2 film_offset, float sigma_r) {
+    if (prm->glint_footprint_mode == GLINT_FOOTPRINT_PIXEL && camera_hit) {
+        float2 centre = uv - duvdx * film_offset.x - duvdy * film_offset.y;
+        return glint_query_for_hit(maps, map, centre, duvdx * sqrt(prm->glint_pixel_var_x),
+                                   duvdy * sqrt(prm->glint_pixel_var_y), 1.0f, GLINT_FOOTPRINT_FULL, sigma_r);
+    }
+    uint mode = prm->glint_footprint_mode == GLINT_FOOTPRINT_AXES ? GLINT_FOOTPRINT_AXES : GLINT_FOOTPRINT_FULL;
+    return glint_query_for_hit(maps, map, uv, duvdx, duvdy, prm->glint_footprint_scale, mode, sigma_r);
 }
 
 #endif

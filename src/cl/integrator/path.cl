@@ -184,8 +184,8 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         BsdfContext bctx = bsdf_context_none();
         if (mat.type == MATERIAL_GLINT) {
             bctx.glints = sc->glints;
-            bctx.glint = glint_query_for_hit(sc->glint_maps, (uint)mat.glint_map, sh.uv, sh.duvdx, sh.duvdy,
-                                             prm->glint_footprint_scale, prm->glint_footprint_mode, mat.sigma_r);
+            bctx.glint = glint_query_for_path_hit(prm, sc->glint_maps, (uint)mat.glint_map, sh.uv, sh.duvdx, sh.duvdy,
+                                                  ray.has_differentials, ray.film_offset, mat.sigma_r);
         }
 
         // Next-event estimation: one light, chosen by select_pdf (render/scene_arrays.cpp).

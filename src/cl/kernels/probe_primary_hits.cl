@@ -26,7 +26,7 @@ KETTLE_KERNEL void probe_primary_hits(__global const RenderParams* params, __glo
     uint pixel = get_global_id(0);
     if (pixel >= params->width * params->height) return;
     uint px = pixel % params->width, py = pixel / params->width;
-    Ray ray = camera_generate_ray(params, (float)px + 0.5f, (float)py + 0.5f, (float2)(0.5f, 0.5f));
+    Ray ray = camera_generate_ray(params, (float2)((float)px + 0.5f, (float)py + 0.5f), (float2)(0.0f), (float2)(0.5f, 0.5f));
     Hit h = bvh_traverse(nodes, tris, ray.o, ray.d, 0.0f, INFINITY, false);
     SurfaceHit s;
     if (h.prim != ~0u) s = surface_from_hit(tris, infos, verts, h, &ray);

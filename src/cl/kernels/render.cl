@@ -31,7 +31,7 @@ KETTLE_KERNEL void render_megakernel(__global const RenderParams* params KETTLE_
         float2 u_lens = rng_next2(&rng);
         float w;
         float2 offset = film_sample_filter(params, u_filter, &w);
-        Ray ray = camera_generate_ray(params, (float)px + 0.5f + offset.x, (float)py + 0.5f + offset.y, u_lens);
+        Ray ray = camera_generate_ray(params, (float2)((float)px + 0.5f, (float)py + 0.5f), offset, u_lens);
         float3 L = path_trace(&sc, ray, &rng, &rays);
         if (!all_finite3(L)) {
             nonfinite += 1u;

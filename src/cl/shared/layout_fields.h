@@ -36,7 +36,7 @@
     OFFSET(RenderParams, camera_medium) OFFSET(RenderParams, medium_count)                       \
     OFFSET(RenderParams, media_sampling) OFFSET(RenderParams, march_step)                        \
     OFFSET(RenderParams, rr_depth) OFFSET(RenderParams, sampler)                                 \
-    OFFSET(RenderParams, transmittance)                                                          \
+    OFFSET(RenderParams, transmittance) OFFSET(RenderParams, glint_pixel_var_y)                  \
     SIZE(RayRecord) OFFSET(RayRecord, direction)                                                 \
     SIZE(HitRecord) OFFSET(HitRecord, prim) OFFSET(HitRecord, b2)
 

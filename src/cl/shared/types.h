@@ -226,6 +226,8 @@ typedef struct {
                                   // (2: pbrt-v4's rule; 5, the default, as Mitsuba 3)
     uint sampler;                 // SAMPLER_*: how a sample's bounce dimensions are drawn
     uint transmittance;           // TRANSMITTANCE_*: how a grid's transmittance is estimated
+    float glint_pixel_var_x;      // GLINT_FOOTPRINT_PIXEL: the pixel filter's variance per axis
+    float glint_pixel_var_y;      // (pixels^2; a box of radius r: r^2 / 3)
 } RenderParams;
 
 // Transmittance through grids (MEDIA_SAMPLING_MARCH marches whatever this says):
@@ -247,6 +249,8 @@ typedef struct {
 
 #define GLINT_FOOTPRINT_FULL 0u  // covariance from both differentials
 #define GLINT_FOOTPRINT_AXES 1u  // the seed's two-axis approximation
+#define GLINT_FOOTPRINT_PIXEL 2u // FULL, but a camera ray's hit gets the whole pixel filter's
+                                 // covariance centred on the pixel (glints/footprint.cl)
 
 #define MIS_BOTH 0u        // next-event estimation and BSDF sampling, power heuristic
 #define MIS_LIGHT_ONLY 1u  // lights only through next-event estimation

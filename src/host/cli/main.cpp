@@ -230,7 +230,9 @@ int runRender(const RenderArgs& args) {
     opt.seed = (!args.resume.empty() && !args.seedGiven) ? resumed.seed : args.seed;
     opt.stopRequested = &g_stop;
     opt.misMode = args.misMode == "light" ? MIS_LIGHT_ONLY : args.misMode == "bsdf" ? MIS_BSDF_ONLY : MIS_BOTH;
-    opt.glintFootprintMode = args.glintFootprint == "axes" ? GLINT_FOOTPRINT_AXES : GLINT_FOOTPRINT_FULL;
+    opt.glintFootprintMode = args.glintFootprint == "axes"    ? GLINT_FOOTPRINT_AXES
+                             : args.glintFootprint == "pixel" ? GLINT_FOOTPRINT_PIXEL
+                                                              : GLINT_FOOTPRINT_FULL;
     opt.glintFootprintSpp = args.glintFootprintSpp;
     opt.mediaSampling = mediaSamplingFor(args);
     opt.transmittance = (int)transmittanceFor(args);
@@ -407,9 +409,10 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"clamp", "reinhard", "aces"}));
     render->add_option("--exposure", r.exposure, "PNG only: scale by 2^EV before the tone map");
     render->add_option("--glint-footprint", r.glintFootprint,
-                       "Glint pixel footprints: full (covariance of both ray differentials, default) or axes (the seed's "
-                       "two-axis rule)")
-        ->check(CLI::IsMember({"full", "axes"}));
+                       "Glint pixel footprints: full (covariance of both ray differentials, default), axes (the seed's "
+                       "two-axis rule) or pixel (a camera ray's hit queries its whole pixel filter's footprint, centred "
+                       "on the pixel: every sample of a pixel sees the same glints; later hits as full)")
+        ->check(CLI::IsMember({"full", "axes", "pixel"}));
     render->add_option("--glint-footprint-spp", r.glintFootprintSpp,
                        "Each sample's glint footprint is 1/N of the pixel (default: the Sampler's pixelsamples; 1: the "
                        "whole pixel per sample, least noise, a slightly wider pixel filter)")

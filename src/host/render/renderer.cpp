@@ -17,18 +17,23 @@ double gaussian1d(double x, double radius, double sigma) {
     return std::max(0.0, std::exp(-x * x * inv) - std::exp(-radius * radius * inv));
 }
 
-// cdf over FILTER_TABLE_SIZE bins of [-radius, radius] (midpoint-rule bin masses) and the
-// integral of the 1D filter.
-void tabulateGaussian(float radius, float sigma, float* cdf, float& integral) {
+// cdf over FILTER_TABLE_SIZE bins of [-radius, radius] (midpoint-rule bin masses), the
+// integral of the 1D filter and its variance (the glints' pixel footprint).
+void tabulateGaussian(float radius, float sigma, float* cdf, float& integral, float& variance) {
     const int n = FILTER_TABLE_SIZE, sub = 16;
-    double width = 2.0 * radius / n, total = 0.0;
+    double width = 2.0 * radius / n, total = 0.0, second = 0.0;
     std::vector<double> mass(n);
     for (int i = 0; i < n; ++i) {
         double m = 0.0;
-        for (int k = 0; k < sub; ++k) m += gaussian1d(-radius + (i + (k + 0.5) / sub) * width, radius, sigma);
+        for (int k = 0; k < sub; ++k) {
+            double x = -radius + (i + (k + 0.5) / sub) * width, g = gaussian1d(x, radius, sigma);
+            m += g;
+            second += g * x * x * width / sub;
+        }
         mass[i] = m * width / sub;
         total += mass[i];
     }
+    variance = (float)(second / total);
     cdf[0] = 0.0f;
     double acc = 0.0;
     for (int i = 0; i < n; ++i) {
@@ -190,9 +195,12 @@ dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays
     p.filter_radius_x = f.xRadius;
     p.filter_radius_y = f.yRadius;
     p.filter_sigma = f.sigma;
+    // A box of radius r has variance r^2 / 3.
+    p.glint_pixel_var_x = f.xRadius * f.xRadius / 3.0f;
+    p.glint_pixel_var_y = f.yRadius * f.yRadius / 3.0f;
     if (f.type == SceneFilter::Type::Gaussian) {
-        tabulateGaussian(f.xRadius, f.sigma, p.filter_cdf_x, p.filter_integral_x);
-        tabulateGaussian(f.yRadius, f.sigma, p.filter_cdf_y, p.filter_integral_y);
+        tabulateGaussian(f.xRadius, f.sigma, p.filter_cdf_x, p.filter_integral_x, p.glint_pixel_var_x);
+        tabulateGaussian(f.yRadius, f.sigma, p.filter_cdf_y, p.filter_integral_y, p.glint_pixel_var_y);
     }
     return p;
 }
