@@ -6,6 +6,7 @@
 #include <glm/glm.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -28,9 +29,10 @@ SceneNormalMap fieldNormalMap(int size, glm::vec2 (*nxy)(glm::vec2)) {
 
 // Camera 4 above (below: 4 under) the plate looking at it (image up = world +y), a point light
 // beside the camera. The plate's uv runs with world x, y; seen from below it shows its back.
-Scene plateScene(const SceneNormalMap& map, bool glint, bool below = false) {
+// The map repeats uvScale times across the plate.
+Scene plateScene(const SceneNormalMap& map, bool glint, bool below = false, int res = 64, float uvScale = 1.0f) {
     float z = below ? -4.0f : 4.0f;
-    Scene s = baseScene(64, {0, 0, z}, {0, 0, 0}, {0, 1, 0}, 40.0f);
+    Scene s = baseScene(res, {0, 0, z}, {0, 0, 0}, {0, 1, 0}, 40.0f);
     s.normalMaps.push_back(map);
     SceneMaterial m;
     m.type = glint ? SceneMaterial::Type::Glint : SceneMaterial::Type::Conductor;
@@ -39,7 +41,7 @@ Scene plateScene(const SceneNormalMap& map, bool glint, bool below = false) {
     m.normalMap = 0;
     m.sigmaR = 0.02f;
     m.alphaX = m.alphaY = glint ? 0.0f : 0.028f;  // GGX of about the same spread (sqrt(2) sigma_r)
-    addQuad(s, 2.0f, addMaterial(s, m), 1.0f);
+    addQuad(s, 2.0f, addMaterial(s, m), uvScale);
     addLight(s, SceneLight::Type::Point, glm::vec3(20.0f), {0, 0, z * 1.0025f});
     s.integrator.maxDepth = 1;
     return s;
@@ -141,64 +143,119 @@ TEST(GlintRender, EveryLightReachesTheGlint) {
 }
 
 
+namespace {
+// Waves of about 11 texels (waves = 1) or 60 texels (waves = 0.2) on a 256^2 map.
+SceneNormalMap bumpyNormalMap(float waves = 1.0f) {
+    static float k;
+    k = waves;
+    return fieldNormalMap(256, [](glm::vec2 uv) {
+        return glm::vec2(0.15f * std::sin(2.0f * 3.14159265f * 23.0f * k * uv.x + 3.0f * uv.y),
+                         0.15f * std::cos(2.0f * 3.14159265f * 19.0f * k * uv.y - 2.0f * uv.x));
+    });
+}
+
+Image renderGlints(const Scene& s, uint32_t mode, int footprintSpp, int spp) {
+    Renderer r(deviceContext(), s);
+    RenderOptions o;
+    o.spp = spp;
+    o.seed = 3;
+    o.glintFootprintMode = mode;
+    o.glintFootprintSpp = footprintSpp;
+    RenderStats stats;
+    Image img = r.render(o, stats);
+    EXPECT_EQ(stats.nonfinite, 0u);
+    return img;
+}
+
+double relativeSquaredDistance(const Image& a, const Image& b) {
+    double d = 0, n = 0;
+    for (size_t i = 0; i < a.rgb.size(); ++i) {
+        d += std::pow(double(a.rgb[i]) - b.rgb[i], 2.0);
+        n += std::pow(double(b.rgb[i]), 2.0);
+    }
+    return d / n;
+}
+
+double relativeNoise(const Image& img) {
+    double var = 0, sq = 0;
+    for (size_t i = 0; i < img.rgb.size(); ++i) {
+        var += img.varianceRgb[i];
+        sq += double(img.rgb[i]) * img.rgb[i];
+    }
+    EXPECT_GT(sq, 0.0);
+    return var / sq;
+}
+}  // namespace
+
 // --glint-footprint pixel: a camera ray's hit queries the whole pixel filter's footprint centred
 // on the pixel, so the samples of a pixel all see the same glints and differ only in where they
 // hit (the light's and the camera's directions, a fraction of a pixel apart). Its noise must be a
 // small fraction of that of whole-pixel footprints centred on each jittered sample (full with
 // footprint spp 1), which see the glints move in and out of their footprints. A centre off by the
 // sample's own offset (sign flipped) puts the pixel mode's noise above the full mode's.
+// The filters have unequal variances across and up: a box of radii 0.5 and 1, and pbrt-v4's
+// Gaussian (sigma 0.5) cut at radii 1.5 and 0.75 (variance from the tabulated filter). The pixel
+// renders ask for footprint spp 4, which must not reach the camera ray's hit.
 TEST(GlintRender, PixelFootprintsGiveEverySampleOfAPixelTheSameGlints) {
-    SceneNormalMap bumpy = fieldNormalMap(256, [](glm::vec2 uv) {
-        return glm::vec2(0.15f * std::sin(2.0f * 3.14159265f * 23.0f * uv.x + 3.0f * uv.y),
-                         0.15f * std::cos(2.0f * 3.14159265f * 19.0f * uv.y - 2.0f * uv.x));
-    });
-    Scene s = plateScene(bumpy, true);
+    for (SceneFilter::Type type : {SceneFilter::Type::Box, SceneFilter::Type::Gaussian}) {
+        bool isBox = type == SceneFilter::Type::Box;
+        SCOPED_TRACE(isBox ? "box filter" : "Gaussian filter");
+        Scene s = plateScene(bumpyNormalMap(), true);
+        s.filter.type = type;
+        s.filter.xRadius = isBox ? 0.5f : 1.5f;
+        s.filter.yRadius = isBox ? 1.0f : 0.75f;
+        double pixel = relativeNoise(renderGlints(s, GLINT_FOOTPRINT_PIXEL, 4, 32));
+        double full = relativeNoise(renderGlints(s, GLINT_FOOTPRINT_FULL, 1, 32));
+        std::printf("relative variance of the pixel estimates: pixel footprints %.3g, per-sample footprints %.3g\n",
+                    pixel, full);
+        EXPECT_LT(pixel, 0.05 * full);
+        // And the pixel's footprint is the filter's: its image lies nearer the filter's average of
+        // tiny jittered footprints (1/64 of the pixel each) than pixel footprints of a filter with
+        // twice or half the variance do. Not by much for the box: the footprint is a Gaussian of
+        // the box's variance, not the box, and at this pixel (3 x 6 texels, the map's waves 11
+        // texels long) that shape error is 0.68 of the wider filter's distance (a Gaussian filter
+        // has none: 0.11). It is no noise: the footprints are pixel-sized, the reference's noise
+        // is common to all three. x and y variances swapped move the images 6.6x (box) and 9x
+        // (Gaussian) further away.
+        Image box = renderGlints(s, GLINT_FOOTPRINT_FULL, 64, 512);
+        auto distanceWithVarianceScaled = [&](float k) {
+            Scene scaled = s;
+            scaled.filter.xRadius *= std::sqrt(k);
+            scaled.filter.yRadius *= std::sqrt(k);
+            scaled.filter.sigma *= std::sqrt(k);
+            return relativeSquaredDistance(renderGlints(scaled, GLINT_FOOTPRINT_PIXEL, 4, 8), box);
+        };
+        double near = distanceWithVarianceScaled(1.0f), wide = distanceWithVarianceScaled(2.0f),
+               narrow = distanceWithVarianceScaled(0.5f);
+        std::printf("relative squared distance to the filter's average: pixel footprints %.3g; of twice the "
+                    "variance %.3g, of half %.3g\n",
+                    near, wide, narrow);
+        EXPECT_LT(near, 0.8 * std::min(wide, narrow));
+    }
+}
+
+// A pixel of about 47 texels under a box of radius 1: the filter's deviation (27 texels) is past
+// the 16-texel cap, so each query covers f = 0.35 of the pixel's covariance, and the samples keep
+// sqrt(1 - f) of their offsets from the pixel centre to spread over the rest. Centring them all
+// on the pixel would integrate the glints over f of the pixel's covariance only, which is what
+// the pixel footprints of a box of radius sqrt(f) (just under the cap) do: the image must be much
+// nearer the box pixel's average of tiny jittered footprints than theirs. (Measured: 0.061 vs
+// 0.34, the reference's own noise 0.027 against a 64-spp render like it; the kernel without the
+// sqrt(1 - f) rule gives 0.29.) The map's waves are about a pixel long.
+TEST(GlintRender, PixelFootprintsPastTheCapStillCoverThePixel) {
+    Scene s = plateScene(bumpyNormalMap(0.2f), true, false, 16, 4.0f);
     s.filter.type = SceneFilter::Type::Box;
-    s.filter.xRadius = s.filter.yRadius = 0.5f;
-    auto renderWith = [&](uint32_t mode, int footprintSpp, int spp) {
-        Renderer r(deviceContext(), s);
-        RenderOptions o;
-        o.spp = spp;
-        o.seed = 3;
-        o.glintFootprintMode = mode;
-        o.glintFootprintSpp = footprintSpp;
-        RenderStats stats;
-        Image img = r.render(o, stats);
-        EXPECT_EQ(stats.nonfinite, 0u);
-        return img;
-    };
-    auto relativeNoise = [&](uint32_t mode) {
-        Image img = renderWith(mode, 1, 32);
-        double var = 0, sq = 0;
-        for (size_t i = 0; i < img.rgb.size(); ++i) {
-            var += img.varianceRgb[i];
-            sq += double(img.rgb[i]) * img.rgb[i];
-        }
-        EXPECT_GT(sq, 0.0);
-        return var / sq;
-    };
-    double pixel = relativeNoise(GLINT_FOOTPRINT_PIXEL), full = relativeNoise(GLINT_FOOTPRINT_FULL);
-    std::printf("relative variance of the pixel estimates: pixel footprints %.3g, per-sample footprints %.3g\n",
-                pixel, full);
-    EXPECT_LT(pixel, 0.05 * full);
-    // And the pixel's footprint is the filter's: its image lies nearer the box pixel's average of
-    // tiny jittered footprints (1/64 of the pixel each) than footprints of twice its variance do
-    // (whole-pixel footprints on jittered samples). A point footprint at the pixel's centre is 10x
-    // further away, twice the variance at the centre as far as the jittered whole-pixel ones.
-    Image box = renderWith(GLINT_FOOTPRINT_FULL, 64, 512), wide = renderWith(GLINT_FOOTPRINT_FULL, 1, 512);
-    Image centred = renderWith(GLINT_FOOTPRINT_PIXEL, 1, 8);
-    auto distance = [&](const Image& a) {  // relative squared distance to `box`
-        double d = 0, n = 0;
-        for (size_t i = 0; i < a.rgb.size(); ++i) {
-            d += std::pow(double(a.rgb[i]) - box.rgb[i], 2.0);
-            n += std::pow(double(box.rgb[i]), 2.0);
-        }
-        return d / n;
-    };
-    double near = distance(centred), far = distance(wide);
-    std::printf("relative squared distance to the box average: pixel footprints %.3g, jittered whole-pixel %.3g\n",
-                near, far);
-    EXPECT_LT(near, 0.5 * far);
+    s.filter.xRadius = s.filter.yRadius = 1.0f;
+    Image box = renderGlints(s, GLINT_FOOTPRINT_FULL, 64, 256);
+    Scene centredOnly = s;
+    centredOnly.filter.xRadius = centredOnly.filter.yRadius = 0.59f;
+    double near = relativeSquaredDistance(renderGlints(s, GLINT_FOOTPRINT_PIXEL, 1, 64), box);
+    double centred = relativeSquaredDistance(renderGlints(centredOnly, GLINT_FOOTPRINT_PIXEL, 1, 64), box);
+    double noise = relativeSquaredDistance(renderGlints(s, GLINT_FOOTPRINT_FULL, 16, 64), box);
+    std::printf("relative squared distance to the box average: pixel footprints %.3g, centred on the pixel "
+                "only %.3g, jittered 1/16 pixel %.3g\n",
+                near, centred, noise);
+    EXPECT_LT(near, 0.5 * centred);
 }
 
 }  // namespace kettle

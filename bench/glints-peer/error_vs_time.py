@@ -211,7 +211,8 @@ class Bench:
         if self.a.reuse_references and os.path.exists(meta) and os.path.exists(path):
             with open(meta) as f:
                 m = json.load(f)
-            if all(m.get(k) == v for k, v in want.items()):
+            # References from before --glint-footprint were made with its default, full.
+            if all(m.get(k, "full" if k == "glint_footprint" else None) == v for k, v in want.items()):
                 print(f"  reference {case} {method}: reusing {2 * half} spp")
                 self.refs[(case, method)] = m | {"path": path, "image": renderers.read_exr(path)}
                 return

@@ -11,18 +11,33 @@
 //   with var the pixel filter's variance per axis, centred where the pixel centre's ray meets the
 //   surface (to first order: uv - (du/dx) ox - (du/dy) oy, o the sample's film offset). Every
 //   sample of a pixel then makes the same query: the glints are integrated over the pixel in
-//   closed form rather than by the jittered samples (Yan et al.'s one footprint per pixel). Hits
-//   past the first bounce, which have no pixel of their own, keep FULL's rule.
+//   closed form rather than by the jittered samples (Yan et al.'s one footprint per pixel). Other
+//   hits (past the first scattering, or after an interface or a medium collision: no pixel of
+//   their own) keep FULL's rule. With depth of field the pixel's rays meet the surface in a
+//   region the differentials do not describe; the lens jitter still covers it.
 // - A hit without differentials (zero, NaN) gets the smallest footprint.
-// - The largest standard deviation is capped at GLINT_FOOTPRINT_MAX_SIGMA (shape kept): the
-//   jittered sample positions still cover the pixel, so the capped footprint only trades noise
-//   for bounded query cost. Then GLINT_FOOTPRINT_MIN_SIGMA^2 I is added (the lattice ripple).
+// - The largest standard deviation is capped at GLINT_FOOTPRINT_MAX_SIGMA (shape kept) so a
+//   query's cost stays bounded: Sigma -> f Sigma. FULL and AXES lose nothing, as the jittered
+//   sample positions still cover the pixel. PIXEL keeps the part sqrt(1 - f) of each sample's
+//   offset from the pixel centre, so the centres spread with covariance (1 - f) Sigma and centre
+//   plus footprint still have the pixel's Sigma (f -> 0: FULL's jittered rule). Then
+//   GLINT_FOOTPRINT_MIN_SIGMA^2 I is added (the lattice ripple).
 #ifndef KETTLE_GLINTS_FOOTPRINT_CL
 #define KETTLE_GLINTS_FOOTPRINT_CL
 
 #include "shared/types.h"
 #include "common/math.cl"
 #include "glints/glint_ndf.cl"
+
+// The factor f <= 1 that brings the covariance (s00, s01, s11)'s largest standard deviation down
+// to GLINT_FOOTPRINT_MAX_SIGMA (1 when it is within, or not finite).
+static inline float glint_footprint_cap(float s00, float s01, float s11) {
+    // Largest eigenvalue, without cancellation in the discriminant.
+    float half_tr = 0.5f * (s00 + s11), half_diff = 0.5f * (s00 - s11);
+    float eig_max = half_tr + sqrt(half_diff * half_diff + s01 * s01);
+    const float cap = GLINT_FOOTPRINT_MAX_SIGMA * GLINT_FOOTPRINT_MAX_SIGMA;
+    return eig_max > cap ? cap / eig_max : 1.0f;
+}
 
 // (s00, s01, s11, 0) in texel^2. dx, dy: texels per pixel.
 static inline float4 glint_footprint(float2 dx, float2 dy, float scale, uint mode) {
@@ -42,14 +57,8 @@ static inline float4 glint_footprint(float2 dx, float2 dy, float scale, uint mod
         s01 = scale * (dx.x * dx.y + dy.x * dy.y);
         s11 = scale * (dx.y * dx.y + dy.y * dy.y);
     }
-    // Largest eigenvalue, without cancellation in the discriminant.
-    float half_tr = 0.5f * (s00 + s11), half_diff = 0.5f * (s00 - s11);
-    float eig_max = half_tr + sqrt(half_diff * half_diff + s01 * s01);
-    const float cap = GLINT_FOOTPRINT_MAX_SIGMA * GLINT_FOOTPRINT_MAX_SIGMA;
-    if (eig_max > cap) {
-        float f = cap / eig_max;
-        s00 *= f; s01 *= f; s11 *= f;
-    }
+    float f = glint_footprint_cap(s00, s01, s11);
+    s00 *= f; s01 *= f; s11 *= f;
     const float floor2 = GLINT_FOOTPRINT_MIN_SIGMA * GLINT_FOOTPRINT_MIN_SIGMA;
     return (float4)(s00 + floor2, s01, s11 + floor2, 0.0f);
 }
@@ -73,12 +82,16 @@ static inline GlintQuery glint_query_for_path_hit(__global const RenderParams* p
                                                   uint map, float2 uv, float2 duvdx, float2 duvdy, bool camera_hit,
                                                   float2 film_offset, float sigma_r) {
     if (prm->glint_footprint_mode == GLINT_FOOTPRINT_PIXEL && camera_hit) {
-        float2 centre = uv - duvdx * film_offset.x - duvdy * film_offset.y;
-        return glint_query_for_hit(maps, map, centre, duvdx * sqrt(prm->glint_pixel_var_x),
-                                   duvdy * sqrt(prm->glint_pixel_var_y), 1.0f, GLINT_FOOTPRINT_FULL, sigma_r);
+        float2 dx = duvdx * sqrt(prm->glint_pixel_var_x), dy = duvdy * sqrt(prm->glint_pixel_var_y);
+        float2 size = (float2)((float)maps[map].width, (float)maps[map].height);
+        float2 tx = dx * size, ty = dy * size;
+        float f = glint_footprint_cap(tx.x * tx.x + ty.x * ty.x, tx.x * tx.y + ty.x * ty.y, tx.y * tx.y + ty.y * ty.y);
+        float2 to_centre = (1.0f - sqrt(1.0f - f)) * (duvdx * film_offset.x + duvdy * film_offset.y);
+        if (!(isfinite(to_centre.x) && isfinite(to_centre.y))) to_centre = (float2)(0.0f);  // as FULL
+        return glint_query_for_hit(maps, map, uv - to_centre, dx, dy, 1.0f, GLINT_FOOTPRINT_FULL, sigma_r);
     }
-    uint mode = prm->glint_footprint_mode == GLINT_FOOTPRINT_AXES ? GLINT_FOOTPRINT_AXES : GLINT_FOOTPRINT_FULL;
-    return glint_query_for_hit(maps, map, uv, duvdx, duvdy, prm->glint_footprint_scale, mode, sigma_r);
+    return glint_query_for_hit(maps, map, uv, duvdx, duvdy, prm->glint_footprint_scale, prm->glint_footprint_mode,
+                               sigma_r);
 }
 
 #endif

@@ -415,7 +415,8 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"full", "axes", "pixel"}));
     render->add_option("--glint-footprint-spp", r.glintFootprintSpp,
                        "Each sample's glint footprint is 1/N of the pixel (default: the Sampler's pixelsamples; 1: the "
-                       "whole pixel per sample, least noise, a slightly wider pixel filter)")
+                       "whole pixel per sample, least noise, a slightly wider pixel filter). With --glint-footprint "
+                       "pixel it sets only the hits past the camera ray's")
         ->check(CLI::Range(1, 1 << 20));
 
     render->add_option("--rr-depth", r.rrDepth,
