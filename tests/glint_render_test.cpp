@@ -214,9 +214,10 @@ TEST(GlintRender, PixelFootprintsGiveEverySampleOfAPixelTheSameGlints) {
         // twice or half the variance do. Not by much for the box: the footprint is a Gaussian of
         // the box's variance, not the box, and at this pixel (3 x 6 texels, the map's waves 11
         // texels long) that shape error is 0.68 of the wider filter's distance (a Gaussian filter
-        // has none: 0.11). It is no noise: the footprints are pixel-sized, the reference's noise
-        // is common to all three. x and y variances swapped move the images 6.6x (box) and 9x
-        // (Gaussian) further away.
+        // has none: 0.11), hence the box's margin 0.9 and the Gaussian's 0.5. It is no noise: the
+        // footprints are pixel-sized, the reference's noise is common to all three. x and y
+        // variances swapped move the images 6.6x (box: 1.08 of the wider's) and 9x (Gaussian:
+        // 0.55 of it) further away.
         Image box = renderGlints(s, GLINT_FOOTPRINT_FULL, 64, 512);
         auto distanceWithVarianceScaled = [&](float k) {
             Scene scaled = s;
@@ -230,8 +231,59 @@ TEST(GlintRender, PixelFootprintsGiveEverySampleOfAPixelTheSameGlints) {
         std::printf("relative squared distance to the filter's average: pixel footprints %.3g; of twice the "
                     "variance %.3g, of half %.3g\n",
                     near, wide, narrow);
-        EXPECT_LT(near, 0.8 * std::min(wide, narrow));
+        EXPECT_LT(near, (isBox ? 0.9 : 0.5) * std::min(wide, narrow));
     }
+}
+
+// The pixel footprint's variance per axis is the pixel filter's, in pixels^2: r^2 / 3 for a box,
+// and for pbrt-v4's Gaussian exp(-x^2 / 2 s^2) - exp(-r^2 / 2 s^2) on [-r, r] the closed form
+// (I2 - c 2 r^3 / 3) / (I0 - 2 r c), c = exp(-r^2 / 2 s^2), I0 = s sqrt(2 pi) erf(r / (s sqrt 2)),
+// I2 = s^2 I0 - 2 s^2 r c: 0.918 s^2 cut at 3 s, 0.390 s^2 at 1.5 s (not s^2, not r^2 / 3).
+TEST(GlintRender, PixelFootprintVarianceIsThePixelFilters) {
+    auto variances = [](SceneFilter f) {
+        Scene s = plateScene(constantNormalMap({0.0f, 0.0f}), true);
+        s.filter = f;
+        dev::RenderParams p = makeRenderParams(s, flattenScene(s));
+        return glm::dvec2(p.glint_pixel_var_x, p.glint_pixel_var_y);
+    };
+    auto gaussian = [](double r, double sg) {
+        double c = std::exp(-r * r / (2 * sg * sg)), i0 = sg * std::sqrt(2 * M_PI) * std::erf(r / (sg * std::sqrt(2.0)));
+        double i2 = sg * sg * i0 - 2 * sg * sg * r * c;
+        return (i2 - c * 2 * r * r * r / 3) / (i0 - 2 * r * c);
+    };
+    SceneFilter box;
+    box.type = SceneFilter::Type::Box;
+    box.xRadius = 0.5f;
+    box.yRadius = 1.25f;
+    glm::dvec2 v = variances(box);
+    EXPECT_NEAR(v.x, 0.25 / 3, 1e-6);
+    EXPECT_NEAR(v.y, 1.5625 / 3, 1e-6);
+    SceneFilter g;
+    g.type = SceneFilter::Type::Gaussian;
+    g.sigma = 0.5f;
+    g.xRadius = 1.5f;
+    g.yRadius = 0.75f;
+    v = variances(g);
+    EXPECT_NEAR(v.x / gaussian(1.5, 0.5), 1.0, 1e-4);
+    EXPECT_NEAR(v.y / gaussian(0.75, 0.5), 1.0, 1e-4);
+    EXPECT_NEAR(gaussian(1.5, 0.5) / 0.25, 0.918, 1e-3);  // the closed form itself, against the values above
+    EXPECT_NEAR(gaussian(0.75, 0.5) / 0.25, 0.390, 1e-3);
+}
+
+// Pixel footprints are for point and distant lights only: under an environment map alone (light
+// samples MIS-weighted against the glint's own sampling, both with FULL's footprint) a pixel-mode
+// render is FULL's, bit for bit; with a point light added it is not.
+TEST(GlintRender, PixelFootprintsLeaveEnvironmentLightToTheSampleFootprints) {
+    Scene s = plateScene(bumpyNormalMap(), true, false, 32);
+    s.lights.clear();
+    addLight(s, SceneLight::Type::Infinite, glm::vec3(1.0f));
+    auto same = [&](const Scene& scene) {
+        Image a = renderGlints(scene, GLINT_FOOTPRINT_PIXEL, 4, 4), b = renderGlints(scene, GLINT_FOOTPRINT_FULL, 4, 4);
+        return a.rgb == b.rgb;
+    };
+    EXPECT_TRUE(same(s));
+    addLight(s, SceneLight::Type::Point, glm::vec3(20.0f), {0, 0, 4.01f});
+    EXPECT_FALSE(same(s));
 }
 
 // A pixel of about 47 texels under a box of radius 1: the filter's deviation (27 texels) is past
@@ -240,8 +292,9 @@ TEST(GlintRender, PixelFootprintsGiveEverySampleOfAPixelTheSameGlints) {
 // on the pixel would integrate the glints over f of the pixel's covariance only, which is what
 // the pixel footprints of a box of radius sqrt(f) (just under the cap) do: the image must be much
 // nearer the box pixel's average of tiny jittered footprints than theirs. (Measured: 0.061 vs
-// 0.34, the reference's own noise 0.027 against a 64-spp render like it; the kernel without the
-// sqrt(1 - f) rule gives 0.29.) The map's waves are about a pixel long.
+// 0.34; an independent 64-spp render of the reference's kind is 0.027 from it, mostly its own
+// noise; the kernel without the sqrt(1 - f) rule gives 0.29.) The map's waves are about a pixel
+// long. The exact centres and covariances: Glint.PixelFootprintQueryIsCentredOnThePixel...
 TEST(GlintRender, PixelFootprintsPastTheCapStillCoverThePixel) {
     Scene s = plateScene(bumpyNormalMap(0.2f), true, false, 16, 4.0f);
     s.filter.type = SceneFilter::Type::Box;

@@ -620,4 +620,54 @@ TEST(Glint, QueryForHitScalesUvAndDifferentialsToTexels) {
     EXPECT_TRUE(std::isnan(r[n + 3].x));
 }
 
+// --glint-footprint pixel's query for a camera ray's point and distant lights (glint_pixel_query):
+// centred on the pixel (uv - duv/dx ox - duv/dy oy), its covariance var_x dx dx^T + var_y dy dy^T
+// (x with x); capped to f of it, the centre keeps sqrt(1 - f) of the offset. Every other light and
+// hit takes FULL's rule (glint_query_for_path_hit).
+TEST(Glint, PixelFootprintQueryIsCentredOnThePixelAndKeepsPartOfTheOffsetWhenCapped) {
+    Glints g({mapFromField(64, 32, [](int, int) { return glm::vec2(0.0f); })});
+    ocl::Context& ctx = test::deviceContext();
+    dev::RenderParams prm{};
+    prm.glint_footprint_mode = GLINT_FOOTPRINT_PIXEL;
+    prm.glint_footprint_scale = 1.0f / 48.0f;
+    prm.glint_pixel_var_x = 1.0f / 12.0f;
+    prm.glint_pixel_var_y = 1.0f / 3.0f;
+    dev::RenderParams capped = prm;
+    capped.glint_pixel_var_x = capped.glint_pixel_var_y = 1.0f / 3.0f;
+    // duv/dx (0.01, 0.0025) and duv/dy (0, 0.02): (0.64, 0.08) and (0, 0.64) texels on 64 x 32.
+    // Capped: (0.5, 0) and (0, 1): 32 texels, variance 1024 / 3 per axis, f = 0.75, sqrt(1 - f) = 1/2.
+    std::vector<dev::float4> small = {{0.3f, 0.6f, 0.01f, 0.0025f}, {0.0f, 0.02f, 0.25f, -0.4f}, {1, 0.005f, 0, 0},
+                                      {0.3f, 0.6f, 0.01f, 0.0025f}, {0.0f, 0.02f, 0.25f, -0.4f}, {0, 0.005f, 0, 0}};
+    std::vector<dev::float4> large = {{0.3f, 0.6f, 0.5f, 0.0f}, {0.0f, 1.0f, 0.2f, 0.1f}, {1, 0.005f, 0, 0}};
+    auto query = [&](const dev::RenderParams& p, const std::vector<dev::float4>& in) {
+        uint32_t n = uint32_t(in.size() / 3);
+        ocl::Buffer pb = ocl::Buffer::fromVector(ctx, std::vector<dev::RenderParams>{p});
+        ocl::Buffer ib = ocl::Buffer::fromVector(ctx, in), out(ctx, 2 * n * sizeof(dev::float4));
+        ctx.kernel("kernels/test_glints.cl", "test_glint_query_for_path_hit").arg(0, pb).arg(1, g.device->maps)
+            .arg(2, ib).arg(3, out).arg(4, n).run(n);
+        return out.readVector<dev::float4>(2 * n);
+    };
+    auto texel = [](const dev::float4& r) { return glm::vec2(r.x + r.z, r.y + r.w); };
+    std::vector<dev::float4> r = query(prm, small);
+    // Camera hit: centre (0.3 - 0.0025, 0.6 - 0.000625 + 0.008) = (19.04, 19.436) texels.
+    EXPECT_NEAR(texel(r[0]).x, 19.04f, 1e-4f);
+    EXPECT_NEAR(texel(r[0]).y, 19.436f, 1e-4f);
+    EXPECT_NEAR(r[2].x, 0.4096f / 12.0f + 0.25f, 1e-6f);
+    EXPECT_NEAR(r[2].y, 0.0512f / 12.0f, 1e-6f);
+    EXPECT_NEAR(r[2].z, 0.0064f / 12.0f + 0.4096f / 3.0f + 0.25f, 1e-6f);
+    // The path's query: at uv, with the footprint scale's covariance.
+    EXPECT_NEAR(texel(r[1]).x, 19.2f, 1e-4f);
+    EXPECT_NEAR(texel(r[1]).y, 19.2f, 1e-4f);
+    EXPECT_NEAR(r[3].x, 0.4096f / 48.0f + 0.25f, 1e-6f);
+    EXPECT_NEAR(r[3].y, 0.0512f / 48.0f, 1e-6f);
+    EXPECT_NEAR(r[3].z, (0.0064f + 0.4096f) / 48.0f + 0.25f, 1e-6f);
+    // Capped: centre uv - (1 - 1/2) (0.1, 0.1) = (0.25, 0.55) = (16, 17.6) texels; 256 per axis.
+    r = query(capped, large);
+    EXPECT_NEAR(texel(r[0]).x, 16.0f, 1e-4f);
+    EXPECT_NEAR(texel(r[0]).y, 17.6f, 1e-4f);
+    EXPECT_NEAR(r[1].x, 256.25f, 1e-3f);
+    EXPECT_NEAR(r[1].y, 0.0f, 1e-4f);
+    EXPECT_NEAR(r[1].z, 256.25f, 1e-3f);
+}
+
 }  // namespace kettle

@@ -71,7 +71,9 @@ def parse_args(argv=None):
                         "pixel): a number (default 16, as scenes/glints.pbrt) or 'spp' (each render's own spp)")
     p.add_argument("--glint-footprint", default="full", choices=["full", "axes", "pixel"],
                    help="kettle's --glint-footprint for the glint material (pixel: one whole-pixel footprint "
-                        "per pixel, so --glint-pixelsamples only sets the footprints past the first bounce)")
+                        "per pixel, so --glint-pixelsamples only sets the footprints past the first bounce; it "
+                        "converges to a slightly different image, a Gaussian of the filter's variance in place of "
+                        "the filter, which its own reference does not show)")
     p.add_argument("--keep-renders", action="store_true",
                    help="keep every ladder render's EXR (default: only the top level's first)")
     p.add_argument("--mitsuba-variant", help="default llvm_ad_rgb, falling back to scalar_rgb")
@@ -411,7 +413,8 @@ class Bench:
              f"Mitsuba {info.get('mitsuba_version', '?')} variant {info['mitsuba_variant']}; "
              f"references {info['ref_spp']} spp; ladders to {info['max_spp']} spp; glint pixelsamples "
              f"{info['glint_pixelsamples']}; glint footprint {info.get('glint_footprint', 'full')}; repeats {info['repeats']} (up to 8 at cheap levels).", "",
-             "Each method's relMSE (`kettle compare`'s) is against its own reference. Target: kettle brute "
+             "Each method's relMSE (`kettle compare`'s) is against its own reference (so a footprint rule's "
+             "own limit, e.g. pixel's Gaussian in place of the pixel filter, does not show). Target: kettle brute "
              "force's final error (its top spp). Time: kettle's own `render X s`; Mitsuba's mi.render "
              "without JIT compilation. Curves: the mean relMSE of the repeats at each spp. Time to the target: "
              "log-log interpolation at the first crossing ('extrapolated': not reached, extrapolated at relMSE ~ 1/t); "

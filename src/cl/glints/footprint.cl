@@ -7,14 +7,21 @@
 // - GLINT_FOOTPRINT_AXES: the seed project's rule: major axis along the longer differential,
 //   minor the shorter one's part perpendicular to it, each reaching two standard deviations
 //   (sigma = |d| / 2, so 3x the variance of the full rule at the same scale).
-// - GLINT_FOOTPRINT_PIXEL: at a camera ray's hit, Sigma_p = var_x d_x d_x^T + var_y d_y d_y^T
-//   with var the pixel filter's variance per axis, centred where the pixel centre's ray meets the
-//   surface (to first order: uv - (du/dx) ox - (du/dy) oy, o the sample's film offset). Every
-//   sample of a pixel then makes the same query: the glints are integrated over the pixel in
-//   closed form rather than by the jittered samples (Yan et al.'s one footprint per pixel). Other
-//   hits (past the first scattering, or after an interface or a medium collision: no pixel of
-//   their own) keep FULL's rule. With depth of field the pixel's rays meet the surface in a
-//   region the differentials do not describe; the lens jitter still covers it.
+// - GLINT_FOOTPRINT_PIXEL: FULL, but at a camera ray's hit the point and distant lights see a
+//   footprint of the whole pixel filter: Sigma_p = var_x d_x d_x^T + var_y d_y d_y^T with var the
+//   filter's variance per axis, centred where the pixel centre's ray meets the surface (to first
+//   order: uv - (du/dx) ox - (du/dy) oy, o the sample's film offset). Every sample of a pixel
+//   then sees the same glints from those lights: integrated over the pixel in closed form rather
+//   than by the jittered samples (Yan et al.'s one footprint per pixel). Environment and area
+//   lights keep FULL's footprint, the same in their light samples as in the glint's own
+//   sampling that MIS pairs them with: their noise is the lighting's, which a wider footprint
+//   does not remove, at 2x a query's cost (bench/glints-peer). Each light's share is then an
+//   estimate of the same pixel integral. Other hits (past the first scattering, or after an
+//   interface or a medium collision: no pixel of their own) keep FULL's rule for every light.
+//   The centre is extrapolated in the hit's tangent plane (up to the filter's radius, 1.5
+//   pixels for pbrt's Gaussian): off where the pixel centre's ray would meet another triangle,
+//   uv chart or a strongly curved part. With depth of field the pixel's rays meet the surface in
+//   a region the differentials do not describe; the lens jitter still covers it.
 // - A hit without differentials (zero, NaN) gets the smallest footprint.
 // - The largest standard deviation is capped at GLINT_FOOTPRINT_MAX_SIGMA (shape kept) so a
 //   query's cost stays bounded: Sigma -> f Sigma. FULL and AXES lose nothing, as the jittered
@@ -76,22 +83,24 @@ static inline GlintQuery glint_query_for_hit(__global const GlintMap* maps, uint
     return glint_query_make(map, (int2)((int)fl.x, (int)fl.y), frac, sigma_p, sigma_r);
 }
 
-// The query of a path's hit: `camera_hit` when the hit still carries the camera ray's
-// differentials (its first hit), `film_offset` that ray's offset from its pixel's centre.
+// The query of a path's hit under the render's rule (PIXEL: FULL's).
 static inline GlintQuery glint_query_for_path_hit(__global const RenderParams* prm, __global const GlintMap* maps,
-                                                  uint map, float2 uv, float2 duvdx, float2 duvdy, bool camera_hit,
-                                                  float2 film_offset, float sigma_r) {
-    if (prm->glint_footprint_mode == GLINT_FOOTPRINT_PIXEL && camera_hit) {
-        float2 dx = duvdx * sqrt(prm->glint_pixel_var_x), dy = duvdy * sqrt(prm->glint_pixel_var_y);
-        float2 size = (float2)((float)maps[map].width, (float)maps[map].height);
-        float2 tx = dx * size, ty = dy * size;
-        float f = glint_footprint_cap(tx.x * tx.x + ty.x * ty.x, tx.x * tx.y + ty.x * ty.y, tx.y * tx.y + ty.y * ty.y);
-        float2 to_centre = (1.0f - sqrt(1.0f - f)) * (duvdx * film_offset.x + duvdy * film_offset.y);
-        if (!(isfinite(to_centre.x) && isfinite(to_centre.y))) to_centre = (float2)(0.0f);  // as FULL
-        return glint_query_for_hit(maps, map, uv - to_centre, dx, dy, 1.0f, GLINT_FOOTPRINT_FULL, sigma_r);
-    }
+                                                  uint map, float2 uv, float2 duvdx, float2 duvdy, float sigma_r) {
     return glint_query_for_hit(maps, map, uv, duvdx, duvdy, prm->glint_footprint_scale, prm->glint_footprint_mode,
                                sigma_r);
+}
+
+// PIXEL's query of a camera ray's hit, for its point and distant lights: `film_offset` is that
+// ray's offset from its pixel's centre.
+static inline GlintQuery glint_pixel_query(__global const RenderParams* prm, __global const GlintMap* maps, uint map,
+                                           float2 uv, float2 duvdx, float2 duvdy, float2 film_offset, float sigma_r) {
+    float2 dx = duvdx * sqrt(prm->glint_pixel_var_x), dy = duvdy * sqrt(prm->glint_pixel_var_y);
+    float2 size = (float2)((float)maps[map].width, (float)maps[map].height);
+    float2 tx = dx * size, ty = dy * size;
+    float f = glint_footprint_cap(tx.x * tx.x + ty.x * ty.x, tx.x * tx.y + ty.x * ty.y, tx.y * tx.y + ty.y * ty.y);
+    float2 to_centre = (1.0f - sqrt(1.0f - f)) * (duvdx * film_offset.x + duvdy * film_offset.y);
+    if (!(isfinite(to_centre.x) && isfinite(to_centre.y))) to_centre = (float2)(0.0f);  // as FULL
+    return glint_query_for_hit(maps, map, uv - to_centre, dx, dy, 1.0f, GLINT_FOOTPRINT_FULL, sigma_r);
 }
 
 #endif

@@ -185,8 +185,12 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         if (mat.type == MATERIAL_GLINT) {
             bctx.glints = sc->glints;
             bctx.glint = glint_query_for_path_hit(prm, sc->glint_maps, (uint)mat.glint_map, sh.uv, sh.duvdx, sh.duvdy,
-                                                  ray.has_differentials, ray.film_offset, mat.sigma_r);
+                                                  mat.sigma_r);
         }
+        // --glint-footprint pixel: a camera ray's glints see its point and distant lights over
+        // the whole pixel (glints/footprint.cl).
+        bool pixel_glints = mat.type == MATERIAL_GLINT && prm->glint_footprint_mode == GLINT_FOOTPRINT_PIXEL &&
+                            ray.has_differentials;
 
         // Next-event estimation: one light, chosen by select_pdf (render/scene_arrays.cpp).
         float u_select = rng_next(rng);
@@ -202,7 +206,11 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                 light_sample(lset, light, sh.p, u_light, &ls) && max_component(ls.radiance) > 0.0f) {
                 float3 wi = frame_to_local(frame, ls.wi);
                 float bsdf_pdf;
-                float3 f = bsdf_eval(&bctx, m, wo, wi, entering, &bsdf_pdf);
+                BsdfContext nee_ctx = bctx;
+                if (pixel_glints && delta_light)
+                    nee_ctx.glint = glint_pixel_query(prm, sc->glint_maps, (uint)mat.glint_map, sh.uv, sh.duvdx,
+                                                      sh.duvdy, ray.film_offset, mat.sigma_r);
+                float3 f = bsdf_eval(&nee_ctx, m, wo, wi, entering, &bsdf_pdf);
                 // The shading and geometric normals must agree on which side the light is.
                 if (max_component(f) > 0.0f && (dot(ls.wi, sh.ng) > 0.0f) == (wi.z > 0.0f)) {
                     // Aim the shadow ray from the offset origin at the light point itself: aimed

@@ -74,15 +74,31 @@ KETTLE_KERNEL void test_glint_footprint(__global const float4* in, float scale, 
     out[i] = glint_footprint(in[i].xy, in[i].zw, scale, mode);
 }
 
+// out[i] = (base.x, base.y as floats, frac.x, frac.y), out[count + i] = Sigma_p (NaN: invalid).
+static void store_query(__global float4* out, uint i, uint count, GlintQuery q) {
+    out[i] = (float4)((float)q.base.x, (float)q.base.y, q.frac.x, q.frac.y);
+    out[count + i] = q.valid ? q.sigma_p : (float4)(NAN);
+}
+
 // Queries made from a hit's uv and differentials (the renderer's path): in[2i] = (uv, duv/dx),
-// in[2i+1] = (duv/dy, sigma_r, 0); out[i] = (base.x, base.y as floats, frac.x, frac.y) and
-// out[count + i] = Sigma_p.
+// in[2i+1] = (duv/dy, sigma_r, 0); out as store_query.
 KETTLE_KERNEL void test_glint_query_for_hit(__global const GlintMap* maps, __global const float4* in, float scale,
                                             __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
     float4 a = in[2 * i], b = in[2 * i + 1];
-    GlintQuery q = glint_query_for_hit(maps, 0u, a.xy, a.zw, b.xy, scale, GLINT_FOOTPRINT_FULL, b.z);
-    out[i] = (float4)((float)q.base.x, (float)q.base.y, q.frac.x, q.frac.y);
-    out[count + i] = q.valid ? q.sigma_p : (float4)(NAN);
+    store_query(out, i, count, glint_query_for_hit(maps, 0u, a.xy, a.zw, b.xy, scale, GLINT_FOOTPRINT_FULL, b.z));
+}
+
+// A path's hit under the render's footprint rule: in[3i] = (uv, duv/dx), in[3i+1] = (duv/dy,
+// film offset), in[3i+2] = (1: PIXEL's query for a camera hit's delta lights, 0: the path's query;
+// sigma_r, 0, 0); out as store_query.
+KETTLE_KERNEL void test_glint_query_for_path_hit(__global const RenderParams* prm, __global const GlintMap* maps,
+                                                 __global const float4* in, __global float4* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    float4 a = in[3 * i], b = in[3 * i + 1], c = in[3 * i + 2];
+    store_query(out, i, count,
+                c.x != 0.0f ? glint_pixel_query(prm, maps, 0u, a.xy, a.zw, b.xy, b.zw, c.y)
+                            : glint_query_for_path_hit(prm, maps, 0u, a.xy, a.zw, b.xy, c.y));
 }

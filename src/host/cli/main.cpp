@@ -410,8 +410,9 @@ int main(int argc, char** argv) {
     render->add_option("--exposure", r.exposure, "PNG only: scale by 2^EV before the tone map");
     render->add_option("--glint-footprint", r.glintFootprint,
                        "Glint pixel footprints: full (covariance of both ray differentials, default), axes (the seed's "
-                       "two-axis rule) or pixel (a camera ray's hit queries its whole pixel filter's footprint, centred "
-                       "on the pixel: every sample of a pixel sees the same glints; later hits as full)")
+                       "two-axis rule) or pixel (as full, but at a camera ray's hit point and distant lights see the whole "
+                       "pixel filter's footprint, centred on the pixel: every sample of a pixel sees the same glints "
+                       "from them)")
         ->check(CLI::IsMember({"full", "axes", "pixel"}));
     render->add_option("--glint-footprint-spp", r.glintFootprintSpp,
                        "Each sample's glint footprint is 1/N of the pixel (default: the Sampler's pixelsamples; 1: the "
