@@ -69,9 +69,10 @@ def parse_args(argv=None):
     p.add_argument("--glint-pixelsamples", default=str(cases.PIXELSAMPLES),
                    help="the glint scenes' Sampler pixelsamples, which sets kettle's glint footprint (1/N of the "
                         "pixel): a number (default 16, as scenes/glints.pbrt) or 'spp' (each render's own spp)")
-    p.add_argument("--glint-footprint", default="full", choices=["full", "axes", "pixel"],
-                   help="kettle's --glint-footprint for the glint material (pixel: one whole-pixel footprint "
-                        "per pixel, so --glint-pixelsamples only sets the footprints past the first bounce; it "
+    p.add_argument("--glint-footprint", default="pixel", choices=["full", "axes", "pixel"],
+                   help="kettle's --glint-footprint for the glint material (pixel, the default: one whole-pixel "
+                        "footprint per pixel for point and distant lights, so --glint-pixelsamples only sets the "
+                        "other lights' and the footprints past the first bounce; it "
                         "converges to a slightly different image, a Gaussian of the filter's variance in place of "
                         "the filter, which its own reference does not show)")
     p.add_argument("--keep-renders", action="store_true",
@@ -213,7 +214,7 @@ class Bench:
         if self.a.reuse_references and os.path.exists(meta) and os.path.exists(path):
             with open(meta) as f:
                 m = json.load(f)
-            # References from before --glint-footprint were made with its default, full.
+            # References from before --glint-footprint existed were made with full footprints.
             if all(m.get(k, "full" if k == "glint_footprint" else None) == v for k, v in want.items()):
                 print(f"  reference {case} {method}: reusing {2 * half} spp")
                 self.refs[(case, method)] = m | {"path": path, "image": renderers.read_exr(path)}

@@ -198,7 +198,9 @@ class Sanity:
             if os.path.exists(path) and os.path.exists(ok) and open(ok).read().split()[-1:] == [digest]:
                 out.append(renderers.read_exr(path))
                 continue
-            img, sec, _ = renderers.kettle_render(scene, spp, s, path)
+            # full footprints: like for like with the brute forces' pixel filter (pixel footprints
+            # converge to a Gaussian of the filter's variance under the point light).
+            img, sec, _ = renderers.kettle_render(scene, spp, s, path, extra=["--glint-footprint", "full"])
             with open(ok, "w") as f:
                 f.write(f"{sec} {digest}\n")
             print(f"  kettle {case} {tag} {spp} spp seed {s}: {sec:.1f} s")

@@ -15,8 +15,10 @@
 //   than by the jittered samples (Yan et al.'s one footprint per pixel). Environment and area
 //   lights keep FULL's footprint, the same in their light samples as in the glint's own
 //   sampling that MIS pairs them with: their noise is the lighting's, which a wider footprint
-//   does not remove, at 2x a query's cost (bench/glints-peer). Each light's share is then an
-//   estimate of the same pixel integral. Other hits (past the first scattering, or after an
+//   does not remove, at 2x a query's cost (bench/glints-peer). The point and distant lights'
+//   share converges to the glints under a Gaussian of the filter's variance, the other lights'
+//   to the filter convolved with the per-sample footprint (close for pbrt's Gaussian filter, a
+//   slight blur against a box). Other hits (past the first scattering, or after an
 //   interface or a medium collision: no pixel of their own) keep FULL's rule for every light.
 //   The centre is extrapolated in the hit's tangent plane (up to the filter's radius, 1.5
 //   pixels for pbrt's Gaussian): off where the pixel centre's ray would meet another triangle,

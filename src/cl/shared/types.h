@@ -249,8 +249,9 @@ typedef struct {
 
 #define GLINT_FOOTPRINT_FULL 0u  // covariance from both differentials
 #define GLINT_FOOTPRINT_AXES 1u  // the seed's two-axis approximation
-#define GLINT_FOOTPRINT_PIXEL 2u // FULL, but a camera ray's hit gets the whole pixel filter's
-                                 // covariance centred on the pixel (glints/footprint.cl)
+#define GLINT_FOOTPRINT_PIXEL 2u // FULL, but at a camera ray's hit the point and distant lights
+                                 // see the whole pixel filter's covariance centred on the pixel
+                                 // (glints/footprint.cl)
 
 #define MIS_BOTH 0u        // next-event estimation and BSDF sampling, power heuristic
 #define MIS_LIGHT_ONLY 1u  // lights only through next-event estimation

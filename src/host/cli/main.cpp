@@ -64,7 +64,7 @@ struct RenderArgs {
     bool seedGiven = false;
     std::string toneCurve = "clamp";
     float exposure = 0.0f;
-    std::string glintFootprint = "full";
+    std::string glintFootprint = "pixel";
     int glintFootprintSpp = 0;
     std::string mediaSampling = "mis";
     float marchStep = 1.0f;
@@ -409,15 +409,15 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"clamp", "reinhard", "aces"}));
     render->add_option("--exposure", r.exposure, "PNG only: scale by 2^EV before the tone map");
     render->add_option("--glint-footprint", r.glintFootprint,
-                       "Glint pixel footprints: full (covariance of both ray differentials, default), axes (the seed's "
-                       "two-axis rule) or pixel (as full, but at a camera ray's hit point and distant lights see the whole "
-                       "pixel filter's footprint, centred on the pixel: every sample of a pixel sees the same glints "
-                       "from them)")
+                       "Glint pixel footprints: pixel (default: as full, but at a camera ray's hit point and distant lights "
+                       "see the whole pixel filter's footprint, centred on the pixel, so every sample of a pixel sees "
+                       "the same glints from them), full (each sample a share of the pixel: the covariance of both ray "
+                       "differentials) or axes (the seed's two-axis rule)")
         ->check(CLI::IsMember({"full", "axes", "pixel"}));
     render->add_option("--glint-footprint-spp", r.glintFootprintSpp,
                        "Each sample's glint footprint is 1/N of the pixel (default: the Sampler's pixelsamples; 1: the "
                        "whole pixel per sample, least noise, a slightly wider pixel filter). With --glint-footprint "
-                       "pixel it sets only the hits past the camera ray's")
+                       "pixel it sets every footprint but the camera ray's hit's for point and distant lights")
         ->check(CLI::Range(1, 1 << 20));
 
     render->add_option("--rr-depth", r.rrDepth,

@@ -181,7 +181,7 @@ dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays
     // Each sample's glint footprint is a sub-pixel of the Sampler's pixelsamples (not --spp, so
     // a resumed or longer render keeps the footprints, and its images, of the shorter one).
     p.glint_footprint_scale = 1.0f / (12.0f * (float)std::max(1, scene.sampler.pixelSamples));
-    p.glint_footprint_mode = GLINT_FOOTPRINT_FULL;
+    p.glint_footprint_mode = GLINT_FOOTPRINT_PIXEL;  // RenderOptions::glintFootprintMode sets it
     p.medium_count = (uint32_t)arrays.media.size();
     p.camera_medium = arrays.cameraMedium;
     p.media_sampling = MEDIA_SAMPLING_MIS;

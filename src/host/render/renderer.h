@@ -70,7 +70,7 @@ struct RenderOptions {
                              // 5 as Mitsuba 3: 1.4-2.4x less noise per sample, docs/peers/)
     int sampler = -1;        // SAMPLER_*, or -1: the scene's (samplerOf)
     int transmittance = -1;  // TRANSMITTANCE_*, or -1: transmittanceFor(mediaSampling)
-    uint32_t glintFootprintMode = GLINT_FOOTPRINT_FULL;
+    uint32_t glintFootprintMode = GLINT_FOOTPRINT_PIXEL;  // GLINT_FOOTPRINT_*: kettle render --glint-footprint
     int glintFootprintSpp = 0;  // > 0: glint footprints are 1/N of a pixel; 0: the Sampler's pixelsamples
     // 0: enough samples per launch for about 2^18 camera samples (small images would otherwise
     // spend their time in launch overhead), at least 1.
