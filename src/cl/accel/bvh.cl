@@ -19,15 +19,21 @@ typedef struct {
 // exit distance is widened by 1 + 2 gamma(3) (pbrt's bound) so rounding never culls a box the ray
 // grazes. (lo - org) * inv_dir, not lo * inv_dir - org * inv_dir: the latter saves a subtraction
 // but rounds the two planes of a flat box differently and culled rays crossing it (measured in
-// Bvh.ClosestAndAnyHitMatchBruteForce). fmin/fmax drop the NaN of a 0 * inf.
+// Bvh.ClosestAndAnyHitMatchBruteForce). min/max by comparison (one minps/maxps each) rather than
+// fmin/fmax, whose NaN rule costs a compare and a blend per call on CPUs: no NaN arises here, as
+// inv_dir is finite (bvh_safe_inverse) and so are the boxes and a finite ray's origin.
+static inline float4 bvh_min(float4 a, float4 b) { return select(b, a, a < b); }
+static inline float4 bvh_max(float4 a, float4 b) { return select(b, a, a > b); }
+
 static inline int4 bvh_node_entry(__global const BvhNode* n, float3 org, float3 inv_dir, float tmin,
                            float tmax, float4* entry) {
     float4 t0x = (n->lo_x - org.x) * inv_dir.x, t1x = (n->hi_x - org.x) * inv_dir.x;
     float4 t0y = (n->lo_y - org.y) * inv_dir.y, t1y = (n->hi_y - org.y) * inv_dir.y;
     float4 t0z = (n->lo_z - org.z) * inv_dir.z, t1z = (n->hi_z - org.z) * inv_dir.z;
-    float4 enter = fmax(fmax(fmin(t0x, t1x), fmin(t0y, t1y)), fmax(fmin(t0z, t1z), (float4)(tmin)));
-    float4 exit = fmin(fmin(fmax(t0x, t1x), fmax(t0y, t1y)), fmax(t0z, t1z)) * 1.00000036f;
-    exit = fmin(exit, (float4)(tmax));
+    float4 enter = bvh_max(bvh_max(bvh_min(t0x, t1x), bvh_min(t0y, t1y)),
+                           bvh_max(bvh_min(t0z, t1z), (float4)(tmin)));
+    float4 exit = bvh_min(bvh_min(bvh_max(t0x, t1x), bvh_max(t0y, t1y)), bvh_max(t0z, t1z)) * 1.00000036f;
+    exit = bvh_min(exit, (float4)(tmax));
     *entry = enter;
     return (enter <= exit) & (n->child >= 0);
 }

@@ -68,8 +68,8 @@ static inline bool bsdf_is_delta(const Material* m) {
 }
 
 static inline float3 sample_cosine_hemisphere(float2 u) {
-    float r = sqrt(u.x), phi = 2.0f * PI_F * u.y;
-    return (float3)(r * cos(phi), r * sin(phi), safe_sqrt(1.0f - u.x));
+    float2 disk = sqrt(u.x) * unit_circle(u.y);
+    return (float3)(disk.x, disk.y, safe_sqrt(1.0f - u.x));
 }
 
 static inline float3 conductor_eval(const Material* m, float3 wo, float3 wi, float* pdf) {

@@ -41,8 +41,8 @@ static inline float3 ggx_sample_visible_normal(float3 wo, float2 u, float ax, fl
     float3 t1 = wh.z < 0.99999f ? normalize(cross((float3)(0.0f, 0.0f, 1.0f), wh))
                                 : (float3)(1.0f, 0.0f, 0.0f);
     float3 t2 = cross(wh, t1);
-    float r = sqrt(u.x), phi = 2.0f * PI_F * u.y;
-    float p1 = r * cos(phi), p2 = r * sin(phi);
+    float2 circle = sqrt(u.x) * unit_circle(u.y);
+    float p1 = circle.x, p2 = circle.y;
     float s = 0.5f * (1.0f + wh.z);  // warp the disk to the visible half of the projected hemisphere
     p2 = (1.0f - s) * safe_sqrt(1.0f - p1 * p1) + s * p2;
     float3 nh = p1 * t1 + p2 * t2 + safe_sqrt(1.0f - p1 * p1 - p2 * p2) * wh;

@@ -25,10 +25,10 @@ typedef struct {
 static inline float2 sample_concentric_disk(float2 u) {
     float2 p = 2.0f * u - 1.0f;
     if (p.x == 0.0f && p.y == 0.0f) return (float2)(0.0f, 0.0f);
-    float r, theta;
-    if (fabs(p.x) > fabs(p.y)) { r = p.x; theta = (PI_F / 4.0f) * (p.y / p.x); }
-    else { r = p.y; theta = PI_F / 2.0f - (PI_F / 4.0f) * (p.x / p.y); }
-    return r * (float2)(cos(theta), sin(theta));
+    float r, turns;  // the angle theta = 2 pi turns
+    if (fabs(p.x) > fabs(p.y)) { r = p.x; turns = 0.125f * (p.y / p.x); }
+    else { r = p.y; turns = 0.25f - 0.125f * (p.x / p.y); }
+    return r * unit_circle(turns);
 }
 
 // One camera-space ray through raster position (rx, ry) from lens point `lens`.

@@ -10,6 +10,10 @@ static inline float luminance(float3 c) { return 0.2126f * c.x + 0.7152f * c.y +
 static inline float max_component(float3 c) { return fmax(c.x, fmax(c.y, c.z)); }
 static inline float sqr(float x) { return x * x; }
 static inline float safe_sqrt(float x) { return sqrt(fmax(x, 0.0f)); }
+// (cos 2 pi u, sin 2 pi u), a point on the unit circle at the fraction u of a turn. cospi and
+// sinpi reduce their argument exactly by a cheap modulo, where cos and sin of 2 pi u each pay a
+// general argument reduction (a library call on PoCL: 5.6% of a diffuse room's render time).
+static inline float2 unit_circle(float u) { return (float2)(cospi(2.0f * u), sinpi(2.0f * u)); }
 static inline bool all_finite3(float3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }
 // Zero in every channel (NaN is not zero). For signed estimates, where max_component > 0 is wrong.
 static inline bool all_zero3(float3 v) { return v.x == 0.0f && v.y == 0.0f && v.z == 0.0f; }

@@ -24,9 +24,9 @@ static inline float3 env_equal_area_square_to_sphere(float2 p) {
     float signed_distance = 1.0f - (up + vp);
     float d = fabs(signed_distance);
     float r = 1.0f - d;
-    float phi = (r == 0.0f ? 1.0f : (vp - up) / r + 1.0f) * (PI_F / 4.0f);
+    float phi_over_pi = (r == 0.0f ? 1.0f : (vp - up) / r + 1.0f) * 0.25f;
     float z = copysign(1.0f - r * r, signed_distance);
-    float cos_phi = copysign(cos(phi), u), sin_phi = copysign(sin(phi), v);
+    float cos_phi = copysign(cospi(phi_over_pi), u), sin_phi = copysign(sinpi(phi_over_pi), v);
     float s = r * safe_sqrt(2.0f - r * r);
     return (float3)(cos_phi * s, sin_phi * s, z);
 }
@@ -52,9 +52,8 @@ static inline float2 env_equal_area_sphere_to_square(float3 d) {
 
 // Lat-long with +z up: u = phi / 2 pi (phi = atan2(y, x) in [0, 2 pi)), v = theta / pi.
 static inline float3 env_latlong_to_sphere(float2 p) {
-    float phi = 2.0f * PI_F * p.x, theta = PI_F * p.y;
-    float st = sin(theta);
-    return (float3)(st * cos(phi), st * sin(phi), cos(theta));
+    float2 circle = sinpi(p.y) * unit_circle(p.x);  // phi = 2 pi p.x, theta = pi p.y
+    return (float3)(circle.x, circle.y, cospi(p.y));
 }
 
 static inline float2 env_sphere_to_latlong(float3 d) {

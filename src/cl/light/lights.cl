@@ -27,8 +27,8 @@ typedef struct {
 static inline float3 sample_uniform_sphere(float2 u) {
     float z = 1.0f - 2.0f * u.x;
     float r = safe_sqrt(1.0f - z * z);
-    float phi = 2.0f * PI_F * u.y;
-    return (float3)(r * cos(phi), r * sin(phi), z);
+    float2 circle = r * unit_circle(u.y);
+    return (float3)(circle.x, circle.y, z);
 }
 
 // Index of the light chosen by u, with probability select_pdf (host: render/scene_arrays.cpp).

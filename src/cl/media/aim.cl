@@ -94,8 +94,9 @@ static inline float media_aim_sample(const LightSet* lset, bool aim, const Mediu
             acc += w;
             if (pick < acc) break;
         }
-        float a = 0.5f * PI_F * u.x, phi = 2.0f * PI_F * u.y, sin_a = sin(a);
-        *wi = frame_to_world(frame_from_normal(axis), (float3)(sin_a * cos(phi), sin_a * sin(phi), cos(a)));
+        float half_u = 0.5f * u.x, sin_a = sinpi(half_u);  // a = (pi / 2) u.x
+        float2 circle = sin_a * unit_circle(u.y);
+        *wi = frame_to_world(frame_from_normal(axis), (float3)(circle.x, circle.y, cospi(half_u)));
     } else {
         phase_sample(wo, g, u, wi);
     }

@@ -29,10 +29,10 @@ static inline float phase_sample(float3 wo, float g, float2 u, float3* wi) {
         mu = clamp((1.0f + g * g - s * s) / (2.0f * g), -1.0f, 1.0f);
     }
     float sin_t = safe_sqrt(1.0f - mu * mu);
-    float phi = 2.0f * PI_F * u.y;
+    float2 circle = sin_t * unit_circle(u.y);
     // mu is measured from the direction of travel, -wo.
     Frame f = frame_from_normal(-wo);
-    *wi = frame_to_world(f, (float3)(sin_t * cos(phi), sin_t * sin(phi), mu));
+    *wi = frame_to_world(f, (float3)(circle.x, circle.y, mu));
     return phase_eval(wo, *wi, g);
 }
 
