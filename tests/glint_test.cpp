@@ -5,6 +5,7 @@
 #include "device_fixture.h"
 #include "glints/glint_device.h"
 #include "glints/glint_map.h"
+#include "reference/gauss_legendre.h"
 #include "reference/glint_reference.h"
 #include "scene/normal_map.h"
 #include "statistics.h"
@@ -356,8 +357,9 @@ std::vector<dev::float4> evalBrdf(const Glints& g, const dev::Material& m, const
 
 // Failure mode 7: the sampler's directions follow its pdf. Binned on the projected half-vector
 // disk, where D lives (a glint lobe is far too narrow for theta x phi cells): 10^6 samples in
-// 80 x 80 cells over [-0.8, 0.8]^2; expected counts integrate D(s) / E over 6 x 6 sub-points per
-// cell where the reflected direction is above the surface; alpha = 0.01 with Sidak over the
+// 80 x 80 cells over [-0.8, 0.8]^2; expected counts integrate D(s) / E over each cell where the
+// reflected direction is above the surface (6 x 6 Gauss-Legendre points, finer where the
+// surface's horizon crosses the cell); alpha = 0.01 with Sidak over the
 // cases. A negative control, the expected counts 2% off in half the disk, must be rejected. Every
 // sample's pdf and weight also match the BRDF's eval (relative 1e-3).
 TEST(Glint, SamplerMatchesPdfChi2) {
@@ -367,7 +369,7 @@ TEST(Glint, SamplerMatchesPdfChi2) {
                                {1, 30.0f, 0.01f, 4.0f}};
     const double alpha = test::sidak(0.01, (int)cases.size());
     const uint32_t N = 1000000;
-    const int cells = 80, sub = 6;
+    const int cells = 80, sub = 6;  // cells per axis; Gauss-Legendre points per cell and axis
     const float lo = -0.8f, width = 1.6f, cw = width / cells;
     for (const Case& c : cases) {
         SCOPED_TRACE("map " + std::to_string(c.map) + " theta " + std::to_string(c.theta));
@@ -396,24 +398,53 @@ TEST(Glint, SamplerMatchesPdfChi2) {
             }
         }
         EXPECT_LT(outside, N / 1000);
+        // Expected counts: D / E over each cell where the reflected direction is above the
+        // surface, by 6 x 6 Gauss-Legendre points; a cell that the validity boundary crosses
+        // (some points valid, some not) by 8 x 8 blocks of them. A midpoint rule was too coarse
+        // for the test to hold: it missed 2.2% of the brushed map's lobe tail (a Gaussian of
+        // sigma_r across cells 2 sigma_r wide, sub-points sigma_r / 3 apart) and took the
+        // horizon's cut at 75 degrees to first order, so the p-values of a sampler that is right
+        // to 0.2% at 1e7 samples fell below the threshold for many seeds.
+        const reference::GaussRule gl = reference::gaussLegendre01(sub);
+        auto valid = [&](glm::vec2 sp) {
+            float s2 = glm::dot(sp, sp);
+            if (!(s2 < 1.0f)) return false;
+            glm::vec3 h(sp.x, sp.y, std::sqrt(1.0f - s2));
+            float coh = glm::dot(wo, h);
+            return coh > 0.0f && (2.0f * coh * h - wo).z > 0.0f;
+        };
         std::vector<glm::vec2> grid;
+        std::vector<double> weight;  // of each point, as a fraction of its cell's area
+        std::vector<size_t> owner;
         for (int i = 0; i < cells; ++i)
-            for (int j = 0; j < cells; ++j)
-                for (int a = 0; a < sub; ++a)
-                    for (int b = 0; b < sub; ++b)
-                        grid.push_back({lo + (i + (a + 0.5f) / sub) * cw, lo + (j + (b + 0.5f) / sub) * cw});
+            for (int j = 0; j < cells; ++j) {
+                auto addPoints = [&](int blocks) {
+                    for (int bi = 0; bi < blocks; ++bi)
+                        for (int bj = 0; bj < blocks; ++bj)
+                            for (int a = 0; a < sub; ++a)
+                                for (int b = 0; b < sub; ++b) {
+                                    grid.push_back({float(lo + (i + (bi + gl.x[a]) / blocks) * cw),
+                                                    float(lo + (j + (bj + gl.x[b]) / blocks) * cw)});
+                                    weight.push_back(gl.w[a] * gl.w[b] / (blocks * blocks));
+                                    owner.push_back(size_t(i) * cells + j);
+                                }
+                };
+                size_t first = grid.size();
+                addPoints(1);
+                size_t validPoints = 0;
+                for (size_t p = first; p < grid.size(); ++p) validPoints += valid(grid[p]);
+                if (validPoints > 0 && validPoints < grid.size() - first) {
+                    grid.resize(first);
+                    weight.resize(first);
+                    owner.resize(first);
+                    addPoints(8);
+                }
+            }
         float mass = 0.0f;
         std::vector<float> d = g.ndf(q, grid, &mass);
         std::vector<double> expected(size_t(cells) * cells, 0.0);
-        for (size_t p = 0; p < grid.size(); ++p) {
-            glm::vec2 sp = grid[p];
-            float s2 = glm::dot(sp, sp);
-            if (!(s2 < 1.0f)) continue;
-            glm::vec3 h(sp.x, sp.y, std::sqrt(1.0f - s2));
-            float coh = glm::dot(wo, h);
-            if (!(coh > 0.0f) || !((2.0f * coh * h - wo).z > 0.0f)) continue;
-            expected[p / (sub * sub)] += double(d[p]) / mass * (double(cw) * cw / (sub * sub)) * N;
-        }
+        for (size_t p = 0; p < grid.size(); ++p)
+            if (valid(grid[p])) expected[owner[p]] += double(d[p]) / mass * (double(cw) * cw) * weight[p] * N;
         test::Chi2Result r = test::chi2Test(observed, expected);
         EXPECT_GT(r.pValue, alpha) << "chi2 " << r.statistic << " dof " << r.dof;
         std::vector<double> off = expected;

@@ -3,7 +3,11 @@
 // device exactly, and two kernel organisations draw the same numbers for the same path vertex.
 //
 // Two samplers (RenderParams.sampler):
-// - SAMPLER_INDEPENDENT: each value an independent hash of the four.
+// - SAMPLER_INDEPENDENT: each value an independent hash of the four: pcg4d of (pixel, sample,
+//   seed) once per Rng makes a 64-bit stream key, and dimension d is SplitMix64's output mix
+//   (Steele, Lea & Flood 2014; Stafford's "Mix13" constants) of key + (d + 1) golden-ratio steps.
+//   A pcg4d per value (before) was a tenth of a diffuse room's render time: its chain of ten
+//   dependent 32-bit vector multiplies, where the mix is two 64-bit ones.
 // - SAMPLER_SOBOL: "padded" Sobol. Dimensions pair up, (0, 1), (2, 3), ...; each pair is the
 //   first two Sobol dimensions, a (0, 2)-sequence in base 2, at a sample index shuffled per pixel
 //   and pair, each component Owen-scrambled per pixel and dimension. Every aligned power-of-two
@@ -29,6 +33,7 @@ typedef struct {
     uint sobol_dims;  // SAMPLER_SOBOL: dimensions from here on are drawn independently
     uint cached_pair; // the pair last computed (~0u: none) and its two values, so that two 1D
     uint2 cached;     // draws of one pair compute it once
+    ulong stream;     // SAMPLER_INDEPENDENT's key (rng_stream_key), also beyond sobol_dims
 } Rng;
 
 // pcg4d, Jarzynski & Olano 2020, "Hash Functions for GPU Rendering" (JCGT 9(3)).
@@ -40,6 +45,12 @@ static inline uint4 rng_pcg4d(uint4 v) {
     return v;
 }
 
+// The independent values' 64-bit stream key of (pixel, sample, seed): set wherever those change.
+static inline ulong rng_stream_key(uint pixel, uint sample, uint seed) {
+    uint4 h = rng_pcg4d((uint4)(pixel, sample, seed, 0x2545f491u));
+    return ((ulong)h.x << 32) | (ulong)h.y;
+}
+
 // Independent numbers: rng_make. A render's camera samples: rng_make_sampler with its sampler.
 static inline Rng rng_make_sampler(uint pixel, uint sample, uint seed, uint sampler) {
     Rng r;
@@ -48,6 +59,7 @@ static inline Rng rng_make_sampler(uint pixel, uint sample, uint seed, uint samp
     r.sobol_dims = ~0u;
     r.cached_pair = ~0u;
     r.cached = (uint2)(0u);
+    r.stream = rng_stream_key(pixel, sample, seed);
     return r;
 }
 
@@ -120,8 +132,11 @@ static inline float rng_next(Rng* r) {
         }
         return rng_to_float((d & 1u) ? r->cached.y : r->cached.x);
     }
-    uint4 h = rng_pcg4d((uint4)(r->pixel, r->sample, d, r->seed));
-    return rng_to_float(h.x);
+    ulong z = r->stream + (ulong)(d + 1u) * 0x9e3779b97f4a7c15UL;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9UL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebUL;
+    z ^= z >> 31;
+    return rng_to_float((uint)(z >> 32));
 }
 
 // Two dimensions from one pair: the counter first moves to an even dimension (skipping one).

@@ -45,6 +45,7 @@ static inline float mean3(float3 v) { return (v.x + v.y + v.z) * (1.0f / 3.0f); 
 static inline Rng rng_medium_stream(const Rng* r, uint vertex, uint stream) {
     Rng s = *r;
     s.seed = rng_pcg4d((uint4)(r->seed, vertex, stream, 0x9e3779b9u)).x;
+    s.stream = rng_stream_key(s.pixel, s.sample, s.seed);
     s.dim = 0u;
     s.sobol_dims = MEDIUM_STREAM_SOBOL_DIMS;
     s.cached_pair = ~0u;

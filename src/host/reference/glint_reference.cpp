@@ -28,6 +28,7 @@
 // way; a footprint covering the map more than 4 times integrates one period of the map against
 // the periodised footprint (exact image sum or Poisson sum, whichever is shorter).
 #include "reference/gauss_kronrod.h"
+#include "reference/gauss_legendre.h"
 #include "reference/glint_reference.h"
 
 #include <algorithm>
@@ -100,45 +101,6 @@ double adaptiveGK(F& f, const double* bp, int nbp, double relTol, double absTol,
     return value;
 }
 
-// --- Gauss-Legendre rules on [0, 1] (Newton on P_n), for the interpolant's leaf patches -------
-
-struct GaussRule {
-    std::vector<double> x, w;
-};
-
-GaussRule gaussLegendre01(int n) {
-    GaussRule r;
-    r.x.resize(n);
-    r.w.resize(n);
-    for (int i = 0; i < n; ++i) {
-        double x = std::cos(kPi * (i + 0.75) / (n + 0.5));
-        double dp = 0;
-        for (int it = 0; it < 100; ++it) {
-            double p0 = 1, p1 = x;
-            for (int k = 2; k <= n; ++k) {
-                const double p2 = ((2 * k - 1) * x * p1 - (k - 1) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            if (n == 1) p0 = 1;  // P_0
-            dp = n * (x * p1 - p0) / (x * x - 1);
-            const double dx = p1 / dp;
-            x -= dx;
-            if (std::fabs(dx) < 1e-16) break;
-        }
-        // recompute the derivative at the converged node for the weight
-        double p0 = 1, p1 = x;
-        for (int k = 2; k <= n; ++k) {
-            const double p2 = ((2 * k - 1) * x * p1 - (k - 1) * p0) / k;
-            p0 = p1;
-            p1 = p2;
-        }
-        dp = n * (x * p1 - p0) / (x * x - 1);
-        r.x[i] = 0.5 * (1 - x);
-        r.w[i] = 1.0 / ((1 - x * x) * dp * dp);  // 2/((1-x²)P'²) on [-1,1], halved for [0,1]
-    }
-    return r;
-}
 
 // --- Symmetric 2x2 eigen-decomposition ----------------------------------------------------------
 
