@@ -60,6 +60,27 @@ static inline bool bvh_leaf_intersect(__global const Triangle* tris, const RaySh
     return found;
 }
 
+// One inner child of a node in the traversal's nearest-first order: it becomes `next` if nearer
+// than the nearest so far (which is pushed), else it is pushed. The stack holds BVH_STACK_SIZE =
+// (BVH_WIDTH - 1) * BVH_MAX_DEPTH entries and the host builds no deeper tree (shared/types.h):
+// the bounds checks are a guard that cannot trigger.
+static inline void bvh_order_child(float t, int child, int* next, float* next_t, int* stack_node,
+                                   float* stack_t, int* sp) {
+    if (t < *next_t) {
+        if (*next >= 0 && *sp < BVH_STACK_SIZE) {
+            stack_node[*sp] = *next;
+            stack_t[*sp] = *next_t;
+            ++*sp;
+        }
+        *next = child;
+        *next_t = t;
+    } else if (*sp < BVH_STACK_SIZE) {
+        stack_node[*sp] = child;
+        stack_t[*sp] = t;
+        ++*sp;
+    }
+}
+
 // any_hit: stop at the first hit in [tmin, tmax) (shadow rays).
 static inline Hit bvh_traverse(__global const BvhNode* nodes, __global const Triangle* tris, float3 org,
                         float3 dir, float tmin, float tmax, bool any_hit) {
@@ -88,25 +109,18 @@ static inline Hit bvh_traverse(__global const BvhNode* nodes, __global const Tri
             if (leaves.z && bvh_leaf_intersect(tris, &shear, child.z, count.z, tmin, &hit) && any_hit) return hit;
             if (leaves.w && bvh_leaf_intersect(tris, &shear, child.w, count.w, tmin, &hit) && any_hit) return hit;
         }
-        // Inner children still nearer than the closest hit, nearest first.
+        // Inner children still nearer than the closest hit, nearest first: each lane in turn
+        // either becomes the nearest so far (pushing the previous one) or is pushed, farther ones
+        // popping later. Lane by lane as straight-line code: a loop over k picking each lane's
+        // value from the vector mispredicted its branches and was a tenth of a render (perf).
         int4 inner = hitmask & (count == 0) & (entry <= (float4)(hit.t));
-        float4 t = select((float4)(INFINITY), entry, inner);
         int next = -1;
         float next_t = INFINITY;
-        // Push the farther ones (farthest first, so they pop nearest first). The stack holds
-        // BVH_STACK_SIZE = (BVH_WIDTH - 1) * BVH_MAX_DEPTH entries and the host builds no deeper
-        // tree (shared/types.h): the bounds checks below are a guard that cannot trigger.
-        for (int k = 0; k < BVH_WIDTH; ++k) {
-            float tk = k == 0 ? t.x : (k == 1 ? t.y : (k == 2 ? t.z : t.w));
-            if (tk == INFINITY) continue;
-            int ck = k == 0 ? child.x : (k == 1 ? child.y : (k == 2 ? child.z : child.w));
-            if (tk < next_t) {
-                if (next >= 0 && sp < BVH_STACK_SIZE) { stack_node[sp] = next; stack_t[sp] = next_t; ++sp; }
-                next = ck;
-                next_t = tk;
-            } else if (sp < BVH_STACK_SIZE) {
-                stack_node[sp] = ck; stack_t[sp] = tk; ++sp;
-            }
+        if (any(inner)) {
+            if (inner.x) bvh_order_child(entry.x, child.x, &next, &next_t, stack_node, stack_t, &sp);
+            if (inner.y) bvh_order_child(entry.y, child.y, &next, &next_t, stack_node, stack_t, &sp);
+            if (inner.z) bvh_order_child(entry.z, child.z, &next, &next_t, stack_node, stack_t, &sp);
+            if (inner.w) bvh_order_child(entry.w, child.w, &next, &next_t, stack_node, stack_t, &sp);
         }
         if (next >= 0) {
             node = next;
