@@ -50,7 +50,7 @@ static inline float3 glint_bsdf_eval(const Material* m, const GlintBuffers* g, c
 // Two standard normals from two uniforms (Box-Muller; u.x in [0, 1) so 1 - u.x > 0).
 static inline float2 glint_gaussian2(float2 u) {
     float r = sqrt(-2.0f * log(1.0f - u.x));
-    return r * (float2)(cospi(2.0f * u.y), sinpi(2.0f * u.y));
+    return r * unit_circle(u.y);
 }
 
 #define GLINT_PICK_HALF (GLINT_PICK_WIDTH / 2)
