@@ -21,7 +21,8 @@ typedef struct {
 // but rounds the two planes of a flat box differently and culled rays crossing it (measured in
 // Bvh.ClosestAndAnyHitMatchBruteForce). min/max by comparison (one minps/maxps each) rather than
 // fmin/fmax, whose NaN rule costs a compare and a blend per call on CPUs: no NaN arises here, as
-// inv_dir is finite (bvh_safe_inverse) and so are the boxes and a finite ray's origin.
+// inv_dir is finite (bvh_safe_inverse) and so are the boxes and a finite ray's origin. (A NaN
+// ray enters every box, as with fmin/fmax: one walk of the whole tree, no hit.)
 static inline float4 bvh_min(float4 a, float4 b) { return select(b, a, a < b); }
 static inline float4 bvh_max(float4 a, float4 b) { return select(b, a, a > b); }
 
@@ -38,12 +39,13 @@ static inline int4 bvh_node_entry(__global const BvhNode* n, float3 org, float3 
     return (enter <= exit) & (n->child >= 0);
 }
 
-// 1/d with zero components replaced by a huge finite value of the same sign: a ray lying exactly
-// in a box face (o == lo, d == 0) then gets slab distances 0 and +huge instead of 0 * inf = NaN,
-// which would cull the box (found by the vertex-aimed rays of Bvh.ClosestAndAnyHitMatchBruteForce).
+// 1/d with components below 1e-30 in magnitude (zero, and subnormals, whose inverse is inf too)
+// replaced by 1e-30 of the same sign, so inv_dir is finite: a ray lying exactly in a box face
+// (o == lo, d == 0) then gets slab distances 0 and +huge instead of 0 * inf = NaN, which would
+// cull the box (found by the vertex-aimed rays of Bvh.ClosestAndAnyHitMatchBruteForce).
 static inline float3 bvh_safe_inverse(float3 d) {
     float3 tiny = copysign((float3)(1e-30f), d);
-    float3 safe = select(d, tiny, isequal(d, (float3)(0.0f)));
+    float3 safe = select(d, tiny, isless(fabs(d), (float3)(1e-30f)));
     return (float3)(1.0f) / safe;
 }
 
@@ -113,7 +115,7 @@ static inline Hit bvh_traverse(__global const BvhNode* nodes, __global const Tri
         // either becomes the nearest so far (pushing the previous one) or is pushed, farther ones
         // popping later. Lane by lane as straight-line code: a loop over k picking each lane's
         // value from the vector mispredicted its branches and was a tenth of a render (perf).
-        int4 inner = hitmask & (count == 0) & (entry <= (float4)(hit.t));
+        int4 inner = hitmask & (count == 0) & (entry <= (float4)(hit.t)) & (entry < (float4)(INFINITY));
         int next = -1;
         float next_t = INFINITY;
         if (any(inner)) {
