@@ -9,13 +9,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 namespace kettle {
 namespace {
 using namespace test;
 
 // A normal map from (x, y) in [0, 1)^2 (y up, as v) to the normal's (x, y).
-SceneNormalMap fieldNormalMap(int size, glm::vec2 (*nxy)(glm::vec2)) {
+SceneNormalMap fieldNormalMap(int size, const std::function<glm::vec2(glm::vec2)>& nxy) {
     SceneNormalMap m;
     m.width = m.height = size;
     m.filename = "<field>";
@@ -146,25 +147,20 @@ TEST(GlintRender, EveryLightReachesTheGlint) {
 namespace {
 // Waves of about 11 texels (waves = 1) or 60 texels (waves = 0.2) on a 256^2 map.
 SceneNormalMap bumpyNormalMap(float waves = 1.0f) {
-    static float k;
-    k = waves;
-    return fieldNormalMap(256, [](glm::vec2 uv) {
+    const float k = waves;
+    return fieldNormalMap(256, [k](glm::vec2 uv) {
         return glm::vec2(0.15f * std::sin(2.0f * 3.14159265f * 23.0f * k * uv.x + 3.0f * uv.y),
                          0.15f * std::cos(2.0f * 3.14159265f * 19.0f * k * uv.y - 2.0f * uv.x));
     });
 }
 
 Image renderGlints(const Scene& s, uint32_t mode, int footprintSpp, int spp) {
-    Renderer r(deviceContext(), s);
     RenderOptions o;
     o.spp = spp;
     o.seed = 3;
     o.glintFootprintMode = mode;
     o.glintFootprintSpp = footprintSpp;
-    RenderStats stats;
-    Image img = r.render(o, stats);
-    EXPECT_EQ(stats.nonfinite, 0u);
-    return img;
+    return renderWith(s, o);
 }
 
 double relativeSquaredDistance(const Image& a, const Image& b) {

@@ -56,19 +56,24 @@ inline void addLight(Scene& s, SceneLight::Type type, glm::vec3 emission, glm::v
     s.lights.push_back(l);
 }
 
+// A render with the given options on the test device; every sample must be finite.
+inline Image renderWith(const Scene& scene, const RenderOptions& o) {
+    Renderer r(test::deviceContext(), scene);
+    RenderStats stats;
+    Image img = r.render(o, stats);
+    EXPECT_EQ(stats.nonfinite, 0u);
+    return img;
+}
+
 inline Image render(const Scene& scene, int spp, uint32_t seed = 1, uint32_t misMode = MIS_BOTH,
                     uint32_t mediaSampling = MEDIA_SAMPLING_MIS, int transmittance = -1) {
-    Renderer r(test::deviceContext(), scene);
     RenderOptions o;
     o.spp = spp;
     o.seed = seed;
     o.misMode = misMode;
     o.mediaSampling = mediaSampling;
     o.transmittance = transmittance;
-    RenderStats stats;
-    Image img = r.render(o, stats);
-    EXPECT_EQ(stats.nonfinite, 0u);
-    return img;
+    return renderWith(scene, o);
 }
 
 }  // namespace kettle::test
