@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <random>
 
@@ -517,6 +518,72 @@ TEST(Glint, BrdfIsReciprocalFiniteAndConservesEnergy) {
     std::printf("[ glint ] white furnace at normal incidence: albedo %.5f +- %.5f (loss %.5f)\n", mean, se, 1.0 - mean);
     EXPECT_LE(mean, 1.0 + 4.0 * se + 1e-3);  // E = 1 to < 1e-3
     EXPECT_GT(mean, 0.9);
+}
+
+// The renderer's one-walk next-event evaluation and BSDF sample (bsdf_eval_and_sample, with
+// glint_ndf_eval_pair inside) give what bsdf_eval and bsdf_sample give, bit for bit, pruned and
+// unpruned, for light directions on and off the lobe; without pdf_used the sample's direction and
+// weight are the same, its pdf is left 0, and it is kept where the truncated D is 0.
+TEST(Glint, EvalAndSampleInOneWalkEqualsTheTwoCalls) {
+    SceneNormalMap brushed = smoothRandomMap(64, 0.4f, 17, true), bumpy = smoothRandomMap(64, 0.3f, 61, false);
+    Glints g({brushed, bumpy});
+    dev::Material m = glintMaterial(0.2f, false);
+    ocl::Context& ctx = test::deviceContext();
+    for (int map = 0; map < 2; ++map)
+        for (bool prune : {true, false}) {
+            NdfQuery q;
+            q.map = map;
+            q.base = {21, 40};
+            q.frac = {0.3f, 0.8f};
+            q.s00 = 3.0f; q.s01 = -0.7f; q.s11 = 1.5f;
+            q.sigmaR = 0.01f;
+            q.prune = prune;
+            std::mt19937 rng(9 + map);
+            std::uniform_real_distribution<float> U(0.0f, 1.0f);
+            std::vector<dev::float4> dirs;
+            const uint32_t n = 4000;
+            for (uint32_t k = 0; k < n; ++k) {
+                glm::vec3 wo = woAt(k % 50 == 0 ? 89.9f : 80.0f * U(rng), 6.2831853f * U(rng));
+                glm::vec3 wi = woAt(85.0f * U(rng), 6.2831853f * U(rng));
+                if (k % 2) {  // aimed at the lobe: wo reflected about a normal of the window
+                    glm::vec2 nm = glints::elementNormal(map ? bumpy : brushed, 21 + int(k % 5) - 2, 40 + int(k % 3) - 1);
+                    glm::vec3 h = glm::normalize(glm::vec3(nm.x, nm.y, 1.0f));
+                    wi = 2.0f * glm::dot(wo, h) * h - wo;
+                }
+                if (k % 97 == 0) wi.z = -wi.z;  // below the surface: f = 0, the sample still taken
+                dirs.push_back({wo.x, wo.y, wo.z, 0});
+                dirs.push_back({wi.x, wi.y, wi.z, 0});
+            }
+            ocl::Buffer mb(ctx, sizeof(m), &m), db = ocl::Buffer::fromVector(ctx, dirs),
+                out(ctx, 9 * size_t(n) * sizeof(dev::float4));
+            ocl::Kernel kern = ctx.kernel("kernels/test_glints.cl", "test_glint_eval_and_sample");
+            cl_uint i = g.device->setArgs(kern);
+            kern.arg(i, mb).arg(i + 1, q.baseRecord()).arg(i + 2, q.record0()).arg(i + 3, q.record1()).arg(i + 4, db)
+                .arg(i + 5, 5u).arg(i + 6, out).arg(i + 7, n).run(n);
+            std::vector<dev::float4> r = out.readVector<dev::float4>(9 * size_t(n));
+            auto same = [](const dev::float4& a, const dev::float4& b) { return std::memcmp(&a, &b, sizeof(a)) == 0; };
+            size_t lit = 0, sampled = 0, keptOnlyWithoutPdf = 0;
+            for (uint32_t k = 0; k < n; ++k) {
+                const dev::float4* two = &r[6 * size_t(k)];
+                const dev::float4* noPdf = &r[6 * size_t(n) + 3 * size_t(k)];
+                for (int j = 0; j < 3; ++j) ASSERT_TRUE(same(two[j], two[3 + j])) << "map " << map << " prune " << prune << " k " << k << " record " << j;
+                ASSERT_TRUE(same(noPdf[0], two[0])) << k;
+                bool ok = two[2].w != 0.0f, okNoPdf = noPdf[2].w != 0.0f;
+                if (ok) {
+                    ASSERT_TRUE(okNoPdf) << k;
+                    EXPECT_EQ(noPdf[1].x, two[1].x); EXPECT_EQ(noPdf[1].y, two[1].y); EXPECT_EQ(noPdf[1].z, two[1].z);
+                    EXPECT_EQ(noPdf[1].w, 0.0f) << k;
+                    ASSERT_TRUE(same(noPdf[2], two[2])) << k;
+                }
+                keptOnlyWithoutPdf += okNoPdf && !ok;
+                lit += two[0].x > 0.0f;
+                sampled += ok;
+            }
+            // Not vacuous: the light directions reach the lobe, the samples succeed.
+            EXPECT_GT(lit, n / 5) << "map " << map;
+            EXPECT_GT(sampled, n * 9 / 10) << "map " << map;
+            EXPECT_LE(keptOnlyWithoutPdf, n / 1000) << "map " << map;
+        }
 }
 
 // The footprint rules (glints/footprint.cl): full covariance scale (dx dx^T + dy dy^T), the

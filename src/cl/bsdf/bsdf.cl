@@ -6,6 +6,7 @@
 //     would have had for wi. wi.z > 0 is a reflection, wi.z < 0 a transmission (dielectric only).
 //   bsdf_sample(ctx, m, wo, entering, uc, u, &s): one direction from the 1D number uc (lobe
 //     choice) and the 2D number u (direction within the lobe).
+//   bsdf_eval_and_sample: both of them in one call (a glint material shares their P-NDF walk).
 //   ctx: what a BSDF may need beyond the material and the directions: the glint buffers and,
 //     for a glint material, the hit's P-NDF query (footprint and position; bsdf_context_glint).
 //   entering: wo is on the side the geometric normal points to (the outside). Only dielectrics
@@ -38,6 +39,8 @@ typedef struct {
 typedef struct {
     GlintBuffers glints;
     GlintQuery glint;     // MATERIAL_GLINT: the hit's P-NDF query
+    bool pdf_used;        // false: nobody reads BsdfSample.pdf, and a sample may leave it 0 where
+                          // it costs (the glint material: a P-NDF walk)
 } BsdfContext;
 
 // A context for materials that need nothing but themselves (tests of the other BSDFs).
@@ -48,6 +51,7 @@ static inline BsdfContext bsdf_context_none(void) {
     c.glints.jacobians = 0;
     c.glints.bounds = 0;
     c.glint.valid = 0u;
+    c.pdf_used = true;
     return c;
 }
 
@@ -168,9 +172,29 @@ static inline bool bsdf_sample(const BsdfContext* ctx, const Material* m, float3
         case MATERIAL_DIELECTRIC: return dielectric_sample(m, wo, entering, uc, u, s);
         case MATERIAL_CONDUCTOR: return conductor_sample(m, wo, u, s);
         case MATERIAL_GLINT:
-            return glint_bsdf_sample(m, &ctx->glints, &ctx->glint, wo, entering, uc, u, &s->wi, &s->pdf, &s->weight);
+            return glint_bsdf_sample(m, &ctx->glints, &ctx->glint, wo, entering, ctx->pdf_used, uc, u, &s->wi, &s->pdf,
+                                     &s->weight);
         default: return false;
     }
+}
+
+// bsdf_eval at wi (when eval is set; else f = 0 and *pdf = 0) and bsdf_sample from (uc, u) in one
+// call, with the results of the two: a glint material evaluates both of its P-NDF values in one
+// walk over the query's elements.
+static inline float3 bsdf_eval_and_sample(const BsdfContext* ctx, const Material* m, float3 wo, bool entering,
+                                          bool eval, float3 wi, float* pdf, float uc, float2 u, BsdfSample* s,
+                                          bool* sampled) {
+    if (m->type == MATERIAL_GLINT && wo.z > 0.0f) {
+        s->eta = 1.0f;
+        s->is_transmission = false;
+        s->is_delta = false;
+        return glint_bsdf_eval_and_sample(m, &ctx->glints, &ctx->glint, wo, entering, eval, wi, pdf,
+                                          ctx->pdf_used, uc, u, sampled, &s->wi, &s->pdf, &s->weight);
+    }
+    *pdf = 0.0f;
+    float3 f = eval ? bsdf_eval(ctx, m, wo, wi, entering, pdf) : (float3)(0.0f);
+    *sampled = bsdf_sample(ctx, m, wo, entering, uc, u, s);
+    return f;
 }
 
 #endif

@@ -64,15 +64,20 @@ static inline float4 glint_cholesky(float a, float b, float c, float det) {
 
 // E = sum over the lattice of N(u_p - u_i; 0, S) by Poisson summation:
 // 1 + 2 sum_k exp(-2 pi^2 k^T S k) cos(2 pi k . (u_p - 1/2)) over half the frequencies with
-// |k| <= 2 (the next are below exp(-2 pi^2 9 sigma_h^2) = 1e-14).
+// |k| <= 2 (the next are below exp(-2 pi^2 9 sigma_h^2) = 1e-14). A term below 2^-25 in size
+// cannot move a sum near 1 in float, so it is skipped unevaluated: the result is the full sum's
+// bit for bit, and under the renderer's footprint floor (S >= 0.74 I) only the two |k| = 1 axis
+// terms are left (the rest of the 14 exp and cospi cost 10% of a glint render).
 static inline float glint_lattice_mass(float4 s, float2 frac) {
+    const float negligible = 18.1f;  // 2 exp(-18.1) < 2^-25
     float e = 1.0f;
     float2 x = frac - 0.5f;
     for (int kx = 0; kx <= 2; ++kx)
         for (int ky = -2; ky <= 2; ++ky) {
             if (kx == 0 && ky <= 0) continue;
-            float q = s.x * kx * kx + 2.0f * s.y * kx * ky + s.z * ky * ky;
-            e += 2.0f * exp(-2.0f * PI_F * PI_F * q) * cospi(2.0f * ((float)kx * x.x + (float)ky * x.y));
+            float a = 2.0f * PI_F * PI_F * (s.x * kx * kx + 2.0f * s.y * kx * ky + s.z * ky * ky);
+            if (a > negligible) continue;
+            e += 2.0f * exp(-a) * cospi(2.0f * ((float)kx * x.x + (float)ky * x.y));
         }
     return e;
 }
@@ -130,13 +135,29 @@ static inline GlintQuery glint_query_from_record(int4 base, float4 r0, float4 r1
     return q;
 }
 
+// The s-dependent half of glint_row_terms_pair: the lanes' terms at s, summed.
+static inline float glint_lane_sum(const GlintQuery* q, float2 s, float4 mx, float4 my, float4 p00, float4 p01,
+                                   float4 p10, float4 p11, float4 det_c, float4 norm_c, float4 qs, int4 lane) {
+    float sr2 = q->sigma_r * q->sigma_r;
+    float4 vx = s.x - mx, vy = s.y - my;  // s - m
+    // v^T C^-1 v = r^T C r / det C with r = v turned by 90 degrees; r^T C r = sr2 |r|^2 + |P^T r|^2.
+    float4 rx = -vy, ry = vx;
+    float4 ptx = p00 * rx + p10 * ry, pty = p01 * rx + p11 * ry;
+    float4 qn = (sr2 * (vx * vx + vy * vy) + ptx * ptx + pty * pty) / det_c;
+    float4 t = select((float4)(0.0f), exp(-0.5f * (qs + qn)) * norm_c, lane);
+    return (t.x + t.y) + (t.z + t.w);
+}
+
 // a_i w_i N(s; m_i, C_i) of the four elements of one leaf row, x = x0 .. x0 + 3 at height y,
-// without the shared constant q.norm; lanes outside [ex0, ex1], and with `prune` those whose
-// normal bounds miss s, count zero. Explicit float4 arithmetic is what PoCL turns into SIMD (a
-// scalar loop over elements runs 2-3x slower there; architecture.md); a GPU runs it as scalars.
-static inline float glint_row_terms(const GlintQuery* q, __global const float2* normals,
-                                    __global const float4* jacobians, int w, int y, int x0, int ex0, int ex1,
-                                    int2 shift, float2 s, float tol) {
+// without the shared constant q.norm, for two half vectors at once: s_a where pass.x, s_b where
+// pass.y (0: that one's sum is 0). The element's mean, covariance and spatial weight do not
+// depend on s, so the second costs about half the first. Lanes outside [ex0, ex1], and with
+// `prune` those whose normal bounds miss s, count zero. Explicit float4 arithmetic is what PoCL
+// turns into SIMD (a scalar loop over elements runs 2-3x slower there; architecture.md); a GPU
+// runs it as scalars.
+static inline float2 glint_row_terms_pair(const GlintQuery* q, __global const float2* normals,
+                                          __global const float4* jacobians, int w, int y, int x0, int ex0, int ex1,
+                                          int2 shift, float2 s_a, float2 s_b, int2 pass, float tol) {
     int4 xs = (int4)(x0) + (int4)(0, 1, 2, 3);
     int4 lane = xs >= (int4)(ex0) && xs <= (int4)(ex1);
     int4 xc = clamp(xs, (int4)(ex0), (int4)(ex1));  // masked lanes read a valid element
@@ -148,21 +169,24 @@ static inline float glint_row_terms(const GlintQuery* q, __global const float2* 
     float4 nx = (float4)(n0.x, n1.x, n2.x, n3.x), ny = (float4)(n0.y, n1.y, n2.y, n3.y);
     float4 ja = (float4)(j0.x, j1.x, j2.x, j3.x), jb = (float4)(j0.y, j1.y, j2.y, j3.y);  // dnx/dU, dnx/dV
     float4 jc = (float4)(j0.z, j1.z, j2.z, j3.z), jd = (float4)(j0.w, j1.w, j2.w, j3.w);  // dny/dU, dny/dV
+    int4 lane_a = pass.x ? lane : (int4)(0), lane_b = pass.y ? lane : (int4)(0);
     if (q->prune) {
         // Element box test: the normals each element reaches within GLINT_PRUNE_SIGMAS spatial
         // deviations, widened by tol (the host's pyramid holds the same boxes).
         const float reach = GLINT_PRUNE_SIGMAS * GLINT_SIGMA_H;
         float4 ex = reach * (fabs(ja) + fabs(jb)) + tol, ey = reach * (fabs(jc) + fabs(jd)) + tol;
-        lane = lane && fabs(s.x - nx) <= ex && fabs(s.y - ny) <= ey;
+        lane_a = lane_a && fabs(s_a.x - nx) <= ex && fabs(s_a.y - ny) <= ey;
+        lane_b = lane_b && fabs(s_b.x - nx) <= ex && fabs(s_b.y - ny) <= ey;
     }
-    if (!any(lane)) return 0.0f;
+    bool any_a = any(lane_a), any_b = any(lane_b);
+    if (!any_a && !any_b) return (float2)(0.0f);
     // d = u_p - u_i, exact: integer texel offsets plus the fraction.
     float4 dx = convert_float4((int4)(shift.x) - xs) + (q->frac.x - 0.5f);
     float dy = (float)(shift.y - y) + (q->frac.y - 0.5f);
     float4 wx = q->s_w.x * dx + q->s_w.y * dy, wy = q->s_w.z * dy;
     float4 qs = wx * wx + wy * wy;
     float4 kdx = q->k.x * dx + q->k.y * dy, kdy = q->k.y * dx + q->k.z * dy;
-    float4 vx = s.x - (nx + ja * kdx + jb * kdy), vy = s.y - (ny + jc * kdx + jd * kdy);  // s - m
+    float4 mx = nx + ja * kdx + jb * kdy, my = ny + jc * kdx + jd * kdy;  // the element's mean normal m
     // P = J L (L lower triangular); C = sigma_r^2 I + P P^T.
     float4 p00 = ja * q->l.x + jb * q->l.y, p01 = jb * q->l.z;
     float4 p10 = jc * q->l.x + jd * q->l.y, p11 = jd * q->l.z;
@@ -170,12 +194,26 @@ static inline float glint_row_terms(const GlintQuery* q, __global const float2* 
     float4 tr = p00 * p00 + p01 * p01 + p10 * p10 + p11 * p11;
     float4 dj = (ja * jd - jb * jc) * q->l.w;
     float4 det_c = sr2 * sr2 + sr2 * tr + dj * dj;  // every term >= 0: no cancellation
-    // v^T C^-1 v = r^T C r / det C with r = v turned by 90 degrees; r^T C r = sr2 |r|^2 + |P^T r|^2.
-    float4 rx = -vy, ry = vx;
-    float4 ptx = p00 * rx + p10 * ry, pty = p01 * rx + p11 * ry;
-    float4 qn = (sr2 * (vx * vx + vy * vy) + ptx * ptx + pty * pty) / det_c;
-    float4 t = select((float4)(0.0f), exp(-0.5f * (qs + qn)) * rsqrt(det_c), lane);
-    return (t.x + t.y) + (t.z + t.w);
+    float4 norm_c = rsqrt(det_c);
+    float2 sums = (float2)(0.0f);
+    if (any_a) sums.x = glint_lane_sum(q, s_a, mx, my, p00, p01, p10, p11, det_c, norm_c, qs, lane_a);
+    if (any_b) sums.y = glint_lane_sum(q, s_b, mx, my, p00, p01, p10, p11, det_c, norm_c, qs, lane_b);
+    return sums;
+}
+
+// The same for one half vector s (bench_glints.cl counts with it).
+static inline float glint_row_terms(const GlintQuery* q, __global const float2* normals,
+                                    __global const float4* jacobians, int w, int y, int x0, int ex0, int ex1,
+                                    int2 shift, float2 s, float tol) {
+    return glint_row_terms_pair(q, normals, jacobians, w, y, x0, ex0, ex1, shift, s, s, (int2)(1, 0), tol).x;
+}
+
+// sum += x, compensated (Kahan): a window holds up to ~1e6 similar terms.
+static inline void glint_kahan_add(float* sum, float* comp, float x) {
+    float t = x - *comp;
+    float next = *sum + t;
+    *comp = (next - *sum) - t;
+    *sum = next;
 }
 
 static inline int glint_floor_div(int a, int b) {
@@ -185,17 +223,23 @@ static inline int glint_floor_div(int a, int b) {
 
 #define GLINT_STACK_SIZE (3 * GLINT_MAX_LEVELS + 4)
 
-// D(s) over the query's window: each period of the (tiling) map the window overlaps is one
-// rectangle of the map, walked through the pyramid top-down.
-static inline float glint_ndf_eval(const GlintBuffers* g, const GlintQuery* q, float2 s) {
-    if (!q->valid || !(dot(s, s) < 1.0f)) return 0.0f;
+// (D(s_a), D(s_b)) over the query's window in one walk (D(s_b) = 0 unless use_b): each period of
+// the (tiling) map the window overlaps is one rectangle of the map, walked through the pyramid
+// top-down. A node is entered when either half vector may reach its elements; each sum takes
+// exactly the nodes and terms a walk for its half vector alone takes, in the same order, so
+// D(s_a) is glint_ndf_eval(s_a)'s bit for bit, and so is D(s_b).
+static inline float2 glint_ndf_eval_pair(const GlintBuffers* g, const GlintQuery* q, float2 s_a, float2 s_b,
+                                         bool use_b) {
+    bool use_a = dot(s_a, s_a) < 1.0f;
+    use_b = use_b && dot(s_b, s_b) < 1.0f;
+    if (!q->valid || !(use_a || use_b)) return (float2)(0.0f);
     __global const GlintMap* map = &g->maps[q->map];
     const int w = (int)map->width, h = (int)map->height;
     const uint top = map->level_count - 1u;
     const float tol = GLINT_PRUNE_SIGMAS * q->sigma_r;
     __global const float2* normals = g->normals + map->element_offset;
     __global const float4* jacobians = g->jacobians + map->element_offset;
-    float sum = 0.0f, comp = 0.0f;  // compensated (Kahan) over leaves: a window holds up to ~1e6 similar terms
+    float sum_a = 0.0f, comp_a = 0.0f, sum_b = 0.0f, comp_b = 0.0f;
     int ty0 = glint_floor_div(q->lo.y, h), ty1 = glint_floor_div(q->hi.y, h);
     int tx0 = glint_floor_div(q->lo.x, w), tx1 = glint_floor_div(q->hi.x, w);
     for (int ty = ty0; ty <= ty1; ++ty)
@@ -222,9 +266,12 @@ static inline float glint_ndf_eval(const GlintBuffers* g, const GlintQuery* q, f
                 int size = GLINT_LEAF_SIZE << l;
                 int nx0 = bx * size, ny0 = by * size;
                 if (nx0 > x1 || ny0 > y1 || nx0 + size - 1 < x0 || ny0 + size - 1 < y0) continue;
+                int2 pass = (int2)(use_a, use_b);
                 if (q->prune) {
                     float4 b = g->bounds[map->level_offset[l] + (uint)by * map->level_width[l] + (uint)bx];
-                    if (s.x < b.x - tol || s.x > b.z + tol || s.y < b.y - tol || s.y > b.w + tol) continue;
+                    pass.x = use_a && !(s_a.x < b.x - tol || s_a.x > b.z + tol || s_a.y < b.y - tol || s_a.y > b.w + tol);
+                    pass.y = use_b && !(s_b.x < b.x - tol || s_b.x > b.z + tol || s_b.y < b.y - tol || s_b.y > b.w + tol);
+                    if (!pass.x && !pass.y) continue;
                 }
                 if (l > 0u) {
                     uint lw = map->level_width[l - 1u], lh = map->level_height[l - 1u];
@@ -236,16 +283,19 @@ static inline float glint_ndf_eval(const GlintBuffers* g, const GlintQuery* q, f
                 }
                 int ex0 = max(nx0, x0), ex1 = min(nx0 + size - 1, x1);
                 int ey0 = max(ny0, y0), ey1 = min(ny0 + size - 1, y1);
-                float leaf = 0.0f;  // at most GLINT_LEAF_SIZE rows: plain sum, then compensated into the total
+                float2 leaf = (float2)(0.0f);  // at most GLINT_LEAF_SIZE rows: plain sums, then compensated into the totals
                 for (int y = ey0; y <= ey1; ++y)
-                    leaf += glint_row_terms(q, normals, jacobians, w, y, nx0, ex0, ex1, shift, s, tol);
-                float t = leaf - comp;
-                float next = sum + t;
-                comp = (next - sum) - t;
-                sum = next;
+                    leaf += glint_row_terms_pair(q, normals, jacobians, w, y, nx0, ex0, ex1, shift, s_a, s_b, pass, tol);
+                if (pass.x) glint_kahan_add(&sum_a, &comp_a, leaf.x);
+                if (pass.y) glint_kahan_add(&sum_b, &comp_b, leaf.y);
             }
         }
-    return sum * q->norm;
+    return (float2)(sum_a, sum_b) * q->norm;
+}
+
+// D(s) over the query's window.
+static inline float glint_ndf_eval(const GlintBuffers* g, const GlintQuery* q, float2 s) {
+    return glint_ndf_eval_pair(g, q, s, s, false).x;
 }
 
 #endif

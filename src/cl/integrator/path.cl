@@ -182,6 +182,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         if (mat.reflectance_texture >= 0)  // clamped to [0, 1] like pbrt-v4's diffuse reflectance
             mat.reflectance.xyz = clamp(texture_lookup(sc->texels, &sc->textures[mat.reflectance_texture], sh.uv), 0.0f, 1.0f);
         BsdfContext bctx = bsdf_context_none();
+        bctx.pdf_used = prm->emitter_count > 0u;  // only MIS at an emitter reads it
         if (mat.type == MATERIAL_GLINT) {
             bctx.glints = sc->glints;
             bctx.glint = glint_query_for_path_hit(prm, sc->glint_maps, (uint)mat.glint_map, sh.uv, sh.duvdx, sh.duvdy,
@@ -197,6 +198,12 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         float2 u_light_a = rng_next2(rng);  // separate draws: the order of calls inside a vector
         float2 u_light_b = rng_next2(rng);  // literal is unspecified
         float4 u_light = (float4)(u_light_a, u_light_b);
+        // The BSDF sample's numbers, drawn before the next-event estimate so that it may take the
+        // sample with its own evaluation (bsdf_eval_and_sample: a glint material's one P-NDF walk).
+        float u_lobe = rng_next(rng);
+        float2 u_bsdf = rng_next2(rng);
+        BsdfSample bs;
+        bool sampled = false, sample_taken = false;
         if (lset->count > 0 && !bsdf_is_delta(m)) {
             uint li = light_select(lset, u_select);
             __global const Light* light = &lset->lights[li];
@@ -206,11 +213,16 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                 light_sample(lset, light, sh.p, u_light, &ls) && max_component(ls.radiance) > 0.0f) {
                 float3 wi = frame_to_local(frame, ls.wi);
                 float bsdf_pdf;
-                BsdfContext nee_ctx = bctx;
-                if (pixel_glints && delta_light)
+                float3 f;
+                if (pixel_glints && delta_light) {  // the light's query is not the sample's
+                    BsdfContext nee_ctx = bctx;
                     nee_ctx.glint = glint_pixel_query(prm, sc->glint_maps, (uint)mat.glint_map, sh.uv, sh.duvdx,
                                                       sh.duvdy, ray.film_offset, mat.sigma_r);
-                float3 f = bsdf_eval(&nee_ctx, m, wo, wi, entering, &bsdf_pdf);
+                    f = bsdf_eval(&nee_ctx, m, wo, wi, entering, &bsdf_pdf);
+                } else {
+                    f = bsdf_eval_and_sample(&bctx, m, wo, entering, true, wi, &bsdf_pdf, u_lobe, u_bsdf, &bs, &sampled);
+                    sample_taken = true;
+                }
                 // The shading and geometric normals must agree on which side the light is.
                 if (max_component(f) > 0.0f && (dot(ls.wi, sh.ng) > 0.0f) == (wi.z > 0.0f)) {
                     // Aim the shadow ray from the offset origin at the light point itself: aimed
@@ -239,9 +251,8 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         }
 
         // Continue by sampling the BSDF.
-        BsdfSample bs;
-        float u_lobe = rng_next(rng);
-        if (!bsdf_sample(&bctx, m, wo, entering, u_lobe, rng_next2(rng), &bs)) break;
+        if (!sample_taken) sampled = bsdf_sample(&bctx, m, wo, entering, u_lobe, u_bsdf, &bs);
+        if (!sampled) break;
         float3 wi_world = frame_to_world(frame, bs.wi);
         // The shading normal may send a direction to the wrong side of the geometry: end it.
         if ((dot(wi_world, sh.ng) > 0.0f) != (bs.wi.z > 0.0f)) break;

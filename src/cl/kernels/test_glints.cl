@@ -66,6 +66,41 @@ KETTLE_KERNEL void test_glint_eval(GLINT_BUFFER_PARAMS, __global const Material*
     out[i] = (float4)(f, pdf);
 }
 
+// A hit's next-event evaluation and BSDF sample, both ways the renderer takes them: wo = dirs[2i],
+// wi = dirs[2i+1], numbers from (seed, i). out[6i..6i+5]: bsdf_eval's (f, pdf) and bsdf_sample's
+// (wi, pdf), (weight, ok), separately; then bsdf_eval_and_sample's, the same three; then
+// bsdf_eval_and_sample's without pdf_used: (f, pdf) and (wi, pdf), (weight, ok) packed as two
+// records in out[6 count + 3i..].
+KETTLE_KERNEL void test_glint_eval_and_sample(GLINT_BUFFER_PARAMS, __global const Material* material, int4 base,
+                                              float4 r0, float4 r1, __global const float4* dirs, uint seed,
+                                              __global float4* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    BsdfContext ctx = test_glint_context(glint_buffers_make(maps, normals, jacobians, bounds), base, r0, r1);
+    const Material m = *material;
+    Rng rng = rng_make(i, 0u, seed);
+    float uc = rng_next(&rng);
+    float2 u = rng_next2(&rng);
+    float3 wo = dirs[2 * i].xyz, wi = dirs[2 * i + 1].xyz;
+    float pdf;
+    BsdfSample s;
+    float3 f = bsdf_eval(&ctx, &m, wo, wi, true, &pdf);
+    bool ok = bsdf_sample(&ctx, &m, wo, true, uc, u, &s);
+    out[6 * i] = (float4)(f, pdf);
+    out[6 * i + 1] = ok ? (float4)(s.wi, s.pdf) : (float4)(0.0f);
+    out[6 * i + 2] = ok ? (float4)(s.weight, 1.0f) : (float4)(0.0f);
+    for (int used = 1; used >= 0; --used) {
+        ctx.pdf_used = used != 0;
+        BsdfSample t;
+        bool sampled;
+        f = bsdf_eval_and_sample(&ctx, &m, wo, true, true, wi, &pdf, uc, u, &t, &sampled);
+        __global float4* o = used ? &out[6 * i + 3] : &out[6 * count + 3 * i];
+        o[0] = (float4)(f, pdf);
+        o[1] = sampled ? (float4)(t.wi, t.pdf) : (float4)(0.0f);
+        o[2] = sampled ? (float4)(t.weight, 1.0f) : (float4)(0.0f);
+    }
+}
+
 // Footprints: in[i] = (du/dx, du/dy) in texels per pixel; out[i] = Sigma_p (s00, s01, s11, 0).
 KETTLE_KERNEL void test_glint_footprint(__global const float4* in, float scale, uint mode, __global float4* out,
                                         uint count) {

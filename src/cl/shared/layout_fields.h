@@ -37,6 +37,7 @@
     OFFSET(RenderParams, media_sampling) OFFSET(RenderParams, march_step)                        \
     OFFSET(RenderParams, rr_depth) OFFSET(RenderParams, sampler)                                 \
     OFFSET(RenderParams, transmittance) OFFSET(RenderParams, glint_pixel_var_y)                  \
+    OFFSET(RenderParams, emitter_count)                                                          \
     SIZE(RayRecord) OFFSET(RayRecord, direction)                                                 \
     SIZE(HitRecord) OFFSET(HitRecord, prim) OFFSET(HitRecord, b2)
 

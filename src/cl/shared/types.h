@@ -228,6 +228,8 @@ typedef struct {
     uint transmittance;           // TRANSMITTANCE_*: how a grid's transmittance is estimated
     float glint_pixel_var_x;      // GLINT_FOOTPRINT_PIXEL: the pixel filter's variance per axis
     float glint_pixel_var_y;      // (pixels^2; a box of radius r: r^2 / 3)
+    uint emitter_count;           // lights a sampled ray can hit (triangles, the infinite light): with
+                                  // none, no BSDF sample's pdf is used (MIS weights at emitters only)
 } RenderParams;
 
 // Transmittance through grids (MEDIA_SAMPLING_MARCH marches whatever this says):

@@ -167,6 +167,9 @@ dev::RenderParams makeRenderParams(const Scene& scene, const SceneArrays& arrays
     p.max_depth = (uint32_t)std::max(0, scene.integrator.maxDepth);
     p.light_count = (uint32_t)arrays.lights.size();
     p.env_light_index = arrays.envLightIndex;
+    p.emitter_count = (uint32_t)std::count_if(arrays.lights.begin(), arrays.lights.end(), [](const dev::Light& l) {
+        return l.type == LIGHT_TRIANGLE || l.type == LIGHT_INFINITE;
+    });
     const EnvironmentArrays& env = arrays.environment;
     p.env_width = (uint32_t)env.width;
     p.env_height = (uint32_t)env.height;
