@@ -14,6 +14,34 @@ static inline float safe_sqrt(float x) { return sqrt(fmax(x, 0.0f)); }
 // sinpi reduce their argument exactly by a cheap modulo, where cos and sin of 2 pi u each pay a
 // general argument reduction (a library call on PoCL: 5.6% of a diffuse room's render time).
 static inline float2 unit_circle(float u) { return (float2)(cospi(2.0f * u), sinpi(2.0f * u)); }
+// atan(t) for t in [0, 1] to 1.3e-7 rad (measured in float over 2e5 points): t P(t^2), P of
+// degree 7 fitted by weighted least squares on Chebyshev nodes. For map lookups, where PoCL's
+// atan2 (SLEEF's 1-ulp one) took 7% of an environment-lit render; not for sampling formulas
+// that need relative accuracy near 0 (equi-angular keeps atan2).
+static inline float atan_unit_fast(float t) {
+    float s = t * t;
+    float p = -0.003962627612054348f;
+    p = fma(p, s, 0.021518580615520477f);
+    p = fma(p, s, -0.055396538227796555f);
+    p = fma(p, s, 0.09602877497673035f);
+    p = fma(p, s, -0.13892590999603271f);
+    p = fma(p, s, 0.1994321346282959f);
+    p = fma(p, s, -0.3332955241203308f);
+    p = fma(p, s, 0.9999992251396179f);
+    return t * p;
+}
+
+// atan2(y, x) in [-pi, pi] from atan_unit_fast by the octant's reflections (2e-7 rad); 0 at
+// (0, 0) and for NaN input.
+static inline float atan2_fast(float y, float x) {
+    float ax = fabs(x), ay = fabs(y);
+    float hi = fmax(ax, ay), lo = fmin(ax, ay);
+    float r = atan_unit_fast(hi > 0.0f ? lo / hi : 0.0f);
+    if (ay > ax) r = 0.5f * PI_F - r;
+    if (x < 0.0f) r = PI_F - r;
+    return copysign(r, y);
+}
+
 static inline bool all_finite3(float3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }
 // Zero in every channel (NaN is not zero). For signed estimates, where max_component > 0 is wrong.
 static inline bool all_zero3(float3 v) { return v.x == 0.0f && v.y == 0.0f && v.z == 0.0f; }

@@ -127,11 +127,13 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         if (h.prim == ~0u) {
             if (lset->env_index != ~0u) {
                 __global const Light* env = &lset->lights[lset->env_index];
-                float light_pdf = env->select_pdf * light_env_pdf(lset, ray.d);
+                float env_pdf;
+                float3 env_radiance = light_env_radiance(lset, ray.d, &env_pdf);
+                float light_pdf = env->select_pdf * env_pdf;
                 float w = prev_medium ? media_phase_hit_weight(sc, env, &prev_seg, prev_t, prev_pdf, light_pdf,
                                                                ray.o + ray.d)
                                       : path_bsdf_hit_weight(prm->mis_mode, prev_delta, prev_pdf, light_pdf);
-                if (w > 0.0f) L += beta * light_env_radiance(lset, ray.d) * w;
+                if (w > 0.0f) L += beta * env_radiance * w;
             }
             break;
         }

@@ -39,7 +39,9 @@ KETTLE_KERNEL void test_light_pdf(__global const RenderParams* params KETTLE_SCE
     __global const Light* l = &lights[index];
     float3 w = dirs[i].xyz;
     if (l->type == LIGHT_INFINITE) {
-        out[i] = (float4)(light_env_radiance(&ls, w), light_env_pdf(&ls, w));
+        float pdf;
+        float3 radiance = light_env_radiance(&ls, w, &pdf);
+        out[i] = (float4)(radiance, pdf);
         return;
     }
     RayShear shear = ray_shear_make(p.xyz, w);
@@ -76,4 +78,11 @@ KETTLE_KERNEL void test_env_mappings(uint seed, __global float4* out, __global f
     float3 d_ll = env_latlong_to_sphere(uv);
     out[i] = (float4)(env_equal_area_sphere_to_square(d_ea) - uv, env_sphere_to_latlong(d_ll) - uv);
     out2[i] = (float4)(d_ea, length(d_ea));
+}
+
+// The map lookups' fast arctangent (common/math.cl) at in[i] = (y, x): out[i] = atan2_fast(y, x).
+KETTLE_KERNEL void test_atan2_fast(__global const float2* in, __global float* out, uint count) {
+    uint i = get_global_id(0);
+    if (i >= count) return;
+    out[i] = atan2_fast(in[i].x, in[i].y);
 }

@@ -37,7 +37,7 @@ static inline float2 env_equal_area_sphere_to_square(float3 d) {
     float r = safe_sqrt(1.0f - z);
     float a = fmax(x, y), b = fmin(x, y);
     float t = a == 0.0f ? 0.0f : b / a;
-    float phi = atan(t) * (2.0f / PI_F);
+    float phi = atan_unit_fast(t) * (2.0f / PI_F);
     if (x < y) phi = 1.0f - phi;
     float v = phi * r, u = r - v;
     if (d.z < 0.0f) {
@@ -57,10 +57,11 @@ static inline float3 env_latlong_to_sphere(float2 p) {
 }
 
 static inline float2 env_sphere_to_latlong(float3 d) {
-    float phi = atan2(d.y, d.x);
+    float phi = atan2_fast(d.y, d.x);
     if (phi < 0.0f) phi += 2.0f * PI_F;
-    // atan2 rather than acos(z): acos loses precision near the poles.
-    return (float2)(phi * (0.5f * INV_PI_F), atan2(length(d.xy), d.z) * INV_PI_F);
+    // atan2 rather than acos(z): acos loses precision near the poles. The fast ones: 2e-7 rad is
+    // 1e-4 of a texel of a 4096-wide map.
+    return (float2)(phi * (0.5f * INV_PI_F), atan2_fast(length(d.xy), d.z) * INV_PI_F);
 }
 
 // The host passes the linear part of the light's transform; normalising keeps a scaled CTM at

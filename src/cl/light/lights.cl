@@ -43,22 +43,13 @@ static inline uint light_select(const LightSet* ls, float u) {
 
 // --- Infinite light: constant radiance plus the image -----------------------------------------
 
-// Radiance arriving from world direction w.
-static inline float3 light_env_radiance(const LightSet* ls, float3 w) {
+// Radiance arriving from world direction w, and the solid-angle pdf of sampling w (without
+// selection), from one lookup.
+static inline float3 light_env_radiance(const LightSet* ls, float3 w, float* pdf) {
+    *pdf = INV_4PI_F;
     float3 L = ls->env_constant;
-    if (ls->env.width > 0) {
-        float pdf;
-        L += env_lookup(&ls->env, w, &pdf);
-    }
+    if (ls->env.width > 0) L += env_lookup(&ls->env, w, pdf);
     return L;
-}
-
-// Solid-angle pdf of sampling direction w (without selection).
-static inline float light_env_pdf(const LightSet* ls, float3 w) {
-    if (ls->env.width == 0) return INV_4PI_F;
-    float pdf;
-    env_lookup(&ls->env, w, &pdf);
-    return pdf;
 }
 
 // --- Triangle lights ----------------------------------------------------------------------------
