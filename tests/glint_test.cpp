@@ -522,7 +522,7 @@ TEST(Glint, BrdfIsReciprocalFiniteAndConservesEnergy) {
 
 // The renderer's one-walk next-event evaluation and BSDF sample (bsdf_eval_and_sample, with
 // glint_ndf_eval_pair inside) give what bsdf_eval and bsdf_sample give, bit for bit, pruned and
-// unpruned, for light directions on and off the lobe; without pdf_used the sample's direction and
+// unpruned, from the front and the back, for light directions on and off the lobe; without pdf_used the sample's direction and
 // weight are the same, its pdf is left 0, and it is kept where the truncated D is 0.
 TEST(Glint, EvalAndSampleInOneWalkEqualsTheTwoCalls) {
     SceneNormalMap brushed = smoothRandomMap(64, 0.4f, 17, true), bumpy = smoothRandomMap(64, 0.3f, 61, false);
@@ -545,9 +545,11 @@ TEST(Glint, EvalAndSampleInOneWalkEqualsTheTwoCalls) {
             for (uint32_t k = 0; k < n; ++k) {
                 glm::vec3 wo = woAt(k % 50 == 0 ? 89.9f : 80.0f * U(rng), 6.2831853f * U(rng));
                 glm::vec3 wi = woAt(85.0f * U(rng), 6.2831853f * U(rng));
-                if (k % 2) {  // aimed at the lobe: wo reflected about a normal of the window
+                if (k % 2) {  // aimed at the lobe: wo reflected about a normal of the window (mirrored
+                              // in x seen from the back, every third k: glint_map_s)
                     glm::vec2 nm = glints::elementNormal(map ? bumpy : brushed, 21 + int(k % 5) - 2, 40 + int(k % 3) - 1);
-                    glm::vec3 h = glm::normalize(glm::vec3(nm.x, nm.y, 1.0f));
+                    if (k % 3 == 0) nm.x = -nm.x;
+                    glm::vec3 h(nm.x, nm.y, std::sqrt(std::max(0.0f, 1.0f - glm::dot(nm, nm))));
                     wi = 2.0f * glm::dot(wo, h) * h - wo;
                 }
                 if (k % 97 == 0) wi.z = -wi.z;  // below the surface: f = 0, the sample still taken

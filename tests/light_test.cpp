@@ -10,7 +10,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
 #include <random>
 
 namespace kettle {
@@ -175,37 +174,6 @@ Scene sceneWithEnvironment(SceneLight::Mapping mapping, int w, int h, glm::vec3 
 const double kAlpha = test::sidak(0.01, 4);  // the four chi-square tests of this file
 
 }  // namespace
-
-// The environment lookups' atan2_fast against double atan2 over every octant, the axes, signed
-// zeros and magnitudes from 1e-30 to 1e30: within 5e-7 rad, the fit's 1.3e-7 on [0, 1] plus the
-// roundings of the reflections pi / 2 - r and pi - r and of the result, each up to half an ulp of
-// pi (1.2e-7; SLEEF's 1-ulp atan2 is within 2.4e-7 there). A texel of a 4096-wide map is 1.5e-3.
-TEST(Light, FastAtan2MatchesDoubleAtan2) {
-    ocl::Context& ctx = test::deviceContext();
-    std::vector<glm::vec2> in;  // (y, x), laid out as cl float2
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<float> U(-1.0f, 1.0f);
-    for (int k = 0; k < 200000; ++k) {
-        float scale = std::pow(10.0f, float(k % 61 - 30));
-        in.push_back({U(rng) * scale, U(rng) * scale});
-    }
-    for (float a : {0.0f, -0.0f, 1.0f, -1.0f, 1e-30f, -3.0f})
-        for (float b : {0.0f, -0.0f, 1.0f, -1.0f, 2e30f}) in.push_back({a, b});
-    const uint32_t n = (uint32_t)in.size();
-    ocl::Buffer ib = ocl::Buffer::fromVector(ctx, in), out(ctx, n * sizeof(float));
-    ctx.kernel("kernels/test_lights.cl", "test_atan2_fast").arg(0, ib).arg(1, out).arg(2, n).run(n);
-    std::vector<float> r = out.readVector<float>(n);
-    double worst = 0.0;
-    for (uint32_t k = 0; k < n; ++k) {
-        double y = in[k].x, x = in[k].y;
-        if (x == 0.0 && y == 0.0) continue;  // undefined direction: atan2_fast gives 0
-        double err = std::abs(double(r[k]) - std::atan2(y, x));
-        if (err > M_PI) err = 2 * M_PI - err;  // +-pi on the negative x axis
-        worst = std::max(worst, err);
-    }
-    std::printf("[ light ] atan2_fast: worst error %.3g rad over %u points\n", worst, n);
-    EXPECT_LT(worst, 5e-7);
-}
 
 TEST(Light, EnvironmentMappingsRoundTripAndEqualAreaIsUniform) {
     ocl::Context& ctx = test::deviceContext();

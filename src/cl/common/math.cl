@@ -31,8 +31,8 @@ static inline float atan_unit_fast(float t) {
     return t * p;
 }
 
-// atan2(y, x) in [-pi, pi] from atan_unit_fast by the octant's reflections (2e-7 rad); 0 at
-// (0, 0) and for NaN input.
+// atan2(y, x) in [-pi, pi] from atan_unit_fast by the octant's reflections (3.2e-7 rad); 0 at
+// (0, 0) and when both are NaN, a finite angle (not NaN) when one is.
 static inline float atan2_fast(float y, float x) {
     float ax = fabs(x), ay = fabs(y);
     float hi = fmax(ax, ay), lo = fmin(ax, ay);
@@ -40,6 +40,32 @@ static inline float atan2_fast(float y, float x) {
     if (ay > ax) r = 0.5f * PI_F - r;
     if (x < 0.0f) r = PI_F - r;
     return copysign(r, y);
+}
+
+// log(x) for normal x > 0 to 2e-7 relative, for free-flight distances -log(1 - u): the exponent,
+// then log(m) for m in [sqrt(1/2), sqrt(2)) as t P(t), t = m - 1, P of degree 8 with P(0) = 1
+// (least squares in relative error on Chebyshev nodes: 1.5e-7 in float). PoCL's log (SLEEF's 1-ulp, not
+// inlined) was 10-12% of a render in a density grid. Zero, subnormal, negative or non-finite
+// input is not handled (1 - u, u in [0, 1), is none of them).
+static inline float log_fast(float x) {
+    int bits = as_int(x);
+    int e = (bits >> 23) - 127;
+    float m = as_float((bits & 0x007fffff) | 0x3f800000);  // [1, 2)
+    if (m > 1.41421356f) {
+        m *= 0.5f;
+        ++e;
+    }
+    float t = m - 1.0f;
+    float p = 0.08518540859222412f;
+    p = fma(p, t, -0.1420377492904663f);
+    p = fma(p, t, 0.1494932919740677f);
+    p = fma(p, t, -0.16586831212043762f);
+    p = fma(p, t, 0.19960661232471466f);
+    p = fma(p, t, -0.25001031160354614f);
+    p = fma(p, t, 0.33333972096443176f);
+    p = fma(p, t, -0.5f);
+    p = fma(p, t, 1.0f);
+    return fma((float)e, 0.693147182f, t * p);
 }
 
 static inline bool all_finite3(float3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }

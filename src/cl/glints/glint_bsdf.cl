@@ -63,7 +63,7 @@ static inline float3 glint_bsdf_eval(const Material* m, const GlintBuffers* g, c
 
 // Two standard normals from two uniforms (Box-Muller; u.x in [0, 1) so 1 - u.x > 0).
 static inline float2 glint_gaussian2(float2 u) {
-    float r = sqrt(-2.0f * log(1.0f - u.x));
+    float r = sqrt(-2.0f * log_fast(1.0f - u.x));
     return r * unit_circle(u.y);
 }
 
@@ -72,8 +72,9 @@ static inline float2 glint_gaussian2(float2 u) {
 // Weights of the GLINT_PICK_WIDTH lattice points of one axis nearest to offset x in [0, 1)
 // (point k at k - GLINT_PICK_HALF + 1/2): exp(-d_k^2 / (2 sigma_h^2)), d_k = x - u_k; returns
 // their sum. Two exp and a recurrence (d_k steps by -1: w_k+1 = w_k g_k, g_k+1 = g_k
-// exp(-1 / sigma_h^2)), not one exp per point (they were 1/8 of a glint render's time); the
-// rounding adds up to ~1e-6 of each weight, which moves picks, not the density they follow.
+// exp(-1 / sigma_h^2)), not one exp per point (they were 1/8 of a glint render's time). The
+// recurrence's rounding moves each weight by up to ~4e-6 of itself, and the sampled density with
+// it: far below the sampler's other approximations (and inside glint_lattice_max's margin).
 static inline float glint_axis_weights(float x, float* wts) {
     const float inv_h2 = 1.0f / (GLINT_SIGMA_H * GLINT_SIGMA_H);
     float d = x + ((float)GLINT_PICK_HALF - 0.5f);  // d_0
@@ -204,7 +205,8 @@ static inline float3 glint_bsdf_eval_and_sample(const Material* m, const GlintBu
     float3 wm_s, w;
     bool sample = glint_sampled_direction(s_map, wo, entering, &wm_s, &w);
     if (!eval && !sample) return (float3)(0.0f);
-    // The evaluated half vector goes first, so it alone still gets the pair's first sum.
+    // Both sums of the pair are exact (each its own walk's); without a sample to evaluate, the
+    // evaluated half vector walks alone.
     bool eval_s = sample && with_pdf;
     float2 d = eval ? glint_ndf_eval_pair(g, q, glint_map_s(wm_e.xy, entering), s_map, eval_s)
                     : (float2)(0.0f, eval_s ? glint_ndf_eval(g, q, s_map) : 0.0f);

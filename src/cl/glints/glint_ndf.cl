@@ -67,7 +67,7 @@ static inline float4 glint_cholesky(float a, float b, float c, float det) {
 // |k| <= 2 (the next are below exp(-2 pi^2 9 sigma_h^2) = 1e-14). A term below 2^-25 in size
 // cannot move a sum near 1 in float, so it is skipped unevaluated: the result is the full sum's
 // bit for bit, and under the renderer's footprint floor (S >= 0.74 I) only the two |k| = 1 axis
-// terms are left (the rest of the 14 exp and cospi cost 10% of a glint render).
+// terms of the 12 are left (the other 10 exp and cospi pairs cost 10% of a glint render).
 static inline float glint_lattice_mass(float4 s, float2 frac) {
     const float negligible = 18.1f;  // 2 exp(-18.1) < 2^-25
     float e = 1.0f;

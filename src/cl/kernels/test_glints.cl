@@ -67,7 +67,7 @@ KETTLE_KERNEL void test_glint_eval(GLINT_BUFFER_PARAMS, __global const Material*
 }
 
 // A hit's next-event evaluation and BSDF sample, both ways the renderer takes them: wo = dirs[2i],
-// wi = dirs[2i+1], numbers from (seed, i). out[6i..6i+5]: bsdf_eval's (f, pdf) and bsdf_sample's
+// wi = dirs[2i+1], numbers from (seed, i), seen from the back (entering false) for every third i. out[6i..6i+5]: bsdf_eval's (f, pdf) and bsdf_sample's
 // (wi, pdf), (weight, ok), separately; then bsdf_eval_and_sample's, the same three; then
 // bsdf_eval_and_sample's without pdf_used: (f, pdf) and (wi, pdf), (weight, ok) packed as two
 // records in out[6 count + 3i..].
@@ -82,10 +82,11 @@ KETTLE_KERNEL void test_glint_eval_and_sample(GLINT_BUFFER_PARAMS, __global cons
     float uc = rng_next(&rng);
     float2 u = rng_next2(&rng);
     float3 wo = dirs[2 * i].xyz, wi = dirs[2 * i + 1].xyz;
+    bool entering = i % 3u != 0u;
     float pdf;
     BsdfSample s;
-    float3 f = bsdf_eval(&ctx, &m, wo, wi, true, &pdf);
-    bool ok = bsdf_sample(&ctx, &m, wo, true, uc, u, &s);
+    float3 f = bsdf_eval(&ctx, &m, wo, wi, entering, &pdf);
+    bool ok = bsdf_sample(&ctx, &m, wo, entering, uc, u, &s);
     out[6 * i] = (float4)(f, pdf);
     out[6 * i + 1] = ok ? (float4)(s.wi, s.pdf) : (float4)(0.0f);
     out[6 * i + 2] = ok ? (float4)(s.weight, 1.0f) : (float4)(0.0f);
@@ -93,7 +94,7 @@ KETTLE_KERNEL void test_glint_eval_and_sample(GLINT_BUFFER_PARAMS, __global cons
         ctx.pdf_used = used != 0;
         BsdfSample t;
         bool sampled;
-        f = bsdf_eval_and_sample(&ctx, &m, wo, true, true, wi, &pdf, uc, u, &t, &sampled);
+        f = bsdf_eval_and_sample(&ctx, &m, wo, entering, true, wi, &pdf, uc, u, &t, &sampled);
         __global float4* o = used ? &out[6 * i + 3] : &out[6 * count + 3 * i];
         o[0] = (float4)(f, pdf);
         o[1] = sampled ? (float4)(t.wi, t.pdf) : (float4)(0.0f);

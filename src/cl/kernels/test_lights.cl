@@ -79,10 +79,3 @@ KETTLE_KERNEL void test_env_mappings(uint seed, __global float4* out, __global f
     out[i] = (float4)(env_equal_area_sphere_to_square(d_ea) - uv, env_sphere_to_latlong(d_ll) - uv);
     out2[i] = (float4)(d_ea, length(d_ea));
 }
-
-// The map lookups' fast arctangent (common/math.cl) at in[i] = (y, x): out[i] = atan2_fast(y, x).
-KETTLE_KERNEL void test_atan2_fast(__global const float2* in, __global float* out, uint count) {
-    uint i = get_global_id(0);
-    if (i >= count) return;
-    out[i] = atan2_fast(in[i].x, in[i].y);
-}

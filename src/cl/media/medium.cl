@@ -281,7 +281,7 @@ static inline MediumEvent medium_sample_homogeneous(const Medium* m, float tmax,
     float3 st = m->sigma_a.xyz + m->sigma_s.xyz;
     float u = rng_next(r), uc = rng_next(r);
     float sc = uc < (1.0f / 3.0f) ? st.x : uc < (2.0f / 3.0f) ? st.y : st.z;
-    float t = sc > 0.0f ? -log(1.0f - u) / sc : INFINITY;
+    float t = sc > 0.0f ? -log_fast(1.0f - u) / sc : INFINITY;
     ev.scattered = t < tmax;
     ev.t = ev.scattered ? t : tmax;
     float3 T = medium_exp_depth(st, ev.t);
@@ -311,7 +311,7 @@ static inline MediumEvent medium_sample_distance(__global const float* density, 
         if (!(mu > 0.0f)) continue;  // empty cell
         float t = ta;
         while (true) {
-            t -= log(1.0f - rng_next(r)) / mu;
+            t -= log_fast(1.0f - rng_next(r)) / mu;
             if (!(t < tb)) break;
             if (++steps > MEDIUM_MAX_STEPS) {
                 ev.weight = (float3)(0.0f);  // out of steps: bounded time over an unbiased answer
@@ -358,7 +358,7 @@ static inline float3 medium_transmittance(__global const float* density, const M
         if (!(mu > 0.0f)) continue;  // empty cell
         float t = ca;
         while (true) {
-            t -= log(1.0f - rng_next(r)) / mu;
+            t -= log_fast(1.0f - rng_next(r)) / mu;
             if (!(t < cb)) break;
             if (++steps > MEDIUM_MAX_STEPS) return (float3)(0.0f);
             float3 sa, ss;
