@@ -38,6 +38,12 @@ static inline BsdfContext test_glint_context(GlintBuffers g, int4 base, float4 r
     return ctx;
 }
 
+// A BSDF sample as two records: (wi, pdf), (weight, ok); zeros when not ok.
+static inline void test_store_sample(__global float4* o, bool ok, const BsdfSample* s) {
+    o[0] = ok ? (float4)(s->wi, s->pdf) : (float4)(0.0f);
+    o[1] = ok ? (float4)(s->weight, 1.0f) : (float4)(0.0f);
+}
+
 // BRDF samples of one query: out[2i] = (wi, pdf), out[2i+1] = (weight, ok).
 KETTLE_KERNEL void test_glint_sample(GLINT_BUFFER_PARAMS, __global const Material* material, int4 base, float4 r0,
                                      float4 r1, float4 wo, uint seed, __global float4* out, uint count) {
@@ -49,9 +55,7 @@ KETTLE_KERNEL void test_glint_sample(GLINT_BUFFER_PARAMS, __global const Materia
     float uc = rng_next(&rng);
     float2 u = rng_next2(&rng);
     BsdfSample s;
-    bool ok = bsdf_sample(&ctx, &m, wo.xyz, true, uc, u, &s);
-    out[2 * i] = ok ? (float4)(s.wi, s.pdf) : (float4)(0.0f);
-    out[2 * i + 1] = ok ? (float4)(s.weight, 1.0f) : (float4)(0.0f);
+    test_store_sample(&out[2 * i], bsdf_sample(&ctx, &m, wo.xyz, true, uc, u, &s), &s);
 }
 
 // BRDF of one query for pairs: dirs[2i] = wo, dirs[2i+1] = wi; out[i] = (f, pdf).
@@ -67,10 +71,10 @@ KETTLE_KERNEL void test_glint_eval(GLINT_BUFFER_PARAMS, __global const Material*
 }
 
 // A hit's next-event evaluation and BSDF sample, both ways the renderer takes them: wo = dirs[2i],
-// wi = dirs[2i+1], numbers from (seed, i), seen from the back (entering false) for every third i. out[6i..6i+5]: bsdf_eval's (f, pdf) and bsdf_sample's
-// (wi, pdf), (weight, ok), separately; then bsdf_eval_and_sample's, the same three; then
-// bsdf_eval_and_sample's without pdf_used: (f, pdf) and (wi, pdf), (weight, ok) packed as two
-// records in out[6 count + 3i..].
+// wi = dirs[2i+1], numbers from (seed, i), seen from the back (entering false) for every third i.
+// out[6i..6i+5]: bsdf_eval's (f, pdf) and bsdf_sample's (wi, pdf), (weight, ok), separately; then
+// bsdf_eval_and_sample's, the same three; out[6 count + 3i..]: bsdf_eval_and_sample's without
+// pdf_used, the same three.
 KETTLE_KERNEL void test_glint_eval_and_sample(GLINT_BUFFER_PARAMS, __global const Material* material, int4 base,
                                               float4 r0, float4 r1, __global const float4* dirs, uint seed,
                                               __global float4* out, uint count) {
@@ -86,10 +90,8 @@ KETTLE_KERNEL void test_glint_eval_and_sample(GLINT_BUFFER_PARAMS, __global cons
     float pdf;
     BsdfSample s;
     float3 f = bsdf_eval(&ctx, &m, wo, wi, entering, &pdf);
-    bool ok = bsdf_sample(&ctx, &m, wo, entering, uc, u, &s);
     out[6 * i] = (float4)(f, pdf);
-    out[6 * i + 1] = ok ? (float4)(s.wi, s.pdf) : (float4)(0.0f);
-    out[6 * i + 2] = ok ? (float4)(s.weight, 1.0f) : (float4)(0.0f);
+    test_store_sample(&out[6 * i + 1], bsdf_sample(&ctx, &m, wo, entering, uc, u, &s), &s);
     for (int used = 1; used >= 0; --used) {
         ctx.pdf_used = used != 0;
         BsdfSample t;
@@ -97,8 +99,7 @@ KETTLE_KERNEL void test_glint_eval_and_sample(GLINT_BUFFER_PARAMS, __global cons
         f = bsdf_eval_and_sample(&ctx, &m, wo, entering, true, wi, &pdf, uc, u, &t, &sampled);
         __global float4* o = used ? &out[6 * i + 3] : &out[6 * count + 3 * i];
         o[0] = (float4)(f, pdf);
-        o[1] = sampled ? (float4)(t.wi, t.pdf) : (float4)(0.0f);
-        o[2] = sampled ? (float4)(t.weight, 1.0f) : (float4)(0.0f);
+        test_store_sample(&o[1], sampled, &t);
     }
 }
 
