@@ -38,6 +38,13 @@ static inline BsdfContext test_glint_context(GlintBuffers g, int4 base, float4 r
     return ctx;
 }
 
+// A work item's numbers for bsdf_sample from (seed, i): (uc, u), uc drawn first.
+static inline float3 test_sample_numbers(uint i, uint seed) {
+    Rng rng = rng_make(i, 0u, seed);
+    float uc = rng_next(&rng);
+    return (float3)(uc, rng_next2(&rng));
+}
+
 // A BSDF sample as two records: (wi, pdf), (weight, ok); zeros when not ok.
 static inline void test_store_sample(__global float4* o, bool ok, const BsdfSample* s) {
     o[0] = ok ? (float4)(s->wi, s->pdf) : (float4)(0.0f);
@@ -51,11 +58,9 @@ KETTLE_KERNEL void test_glint_sample(GLINT_BUFFER_PARAMS, __global const Materia
     if (i >= count) return;
     BsdfContext ctx = test_glint_context(glint_buffers_make(maps, normals, jacobians, bounds), base, r0, r1);
     const Material m = *material;
-    Rng rng = rng_make(i, 0u, seed);
-    float uc = rng_next(&rng);
-    float2 u = rng_next2(&rng);
+    float3 n = test_sample_numbers(i, seed);
     BsdfSample s;
-    test_store_sample(&out[2 * i], bsdf_sample(&ctx, &m, wo.xyz, true, uc, u, &s), &s);
+    test_store_sample(&out[2 * i], bsdf_sample(&ctx, &m, wo.xyz, true, n.x, n.yz, &s), &s);
 }
 
 // BRDF of one query for pairs: dirs[2i] = wo, dirs[2i+1] = wi; out[i] = (f, pdf).
@@ -82,21 +87,19 @@ KETTLE_KERNEL void test_glint_eval_and_sample(GLINT_BUFFER_PARAMS, __global cons
     if (i >= count) return;
     BsdfContext ctx = test_glint_context(glint_buffers_make(maps, normals, jacobians, bounds), base, r0, r1);
     const Material m = *material;
-    Rng rng = rng_make(i, 0u, seed);
-    float uc = rng_next(&rng);
-    float2 u = rng_next2(&rng);
+    float3 n = test_sample_numbers(i, seed);
     float3 wo = dirs[2 * i].xyz, wi = dirs[2 * i + 1].xyz;
     bool entering = i % 3u != 0u;
     float pdf;
     BsdfSample s;
     float3 f = bsdf_eval(&ctx, &m, wo, wi, entering, &pdf);
     out[6 * i] = (float4)(f, pdf);
-    test_store_sample(&out[6 * i + 1], bsdf_sample(&ctx, &m, wo, entering, uc, u, &s), &s);
+    test_store_sample(&out[6 * i + 1], bsdf_sample(&ctx, &m, wo, entering, n.x, n.yz, &s), &s);
     for (int used = 1; used >= 0; --used) {
         ctx.pdf_used = used != 0;
         BsdfSample t;
         bool sampled;
-        f = bsdf_eval_and_sample(&ctx, &m, wo, entering, true, wi, &pdf, uc, u, &t, &sampled);
+        f = bsdf_eval_and_sample(&ctx, &m, wo, entering, true, wi, &pdf, n.x, n.yz, &t, &sampled);
         __global float4* o = used ? &out[6 * i + 3] : &out[6 * count + 3 * i];
         o[0] = (float4)(f, pdf);
         test_store_sample(&o[1], sampled, &t);
