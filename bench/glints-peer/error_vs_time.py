@@ -272,13 +272,14 @@ class Bench:
                 print(f"  WARNING: relMSE {mine:.6g} here but kettle compare says {k:.6g}")
 
     def curve(self, case, method):
-        """Per ladder level: (spp, mean seconds, mean relMSE over the repeats)."""
+        """Per ladder level: (spp, mean seconds, mean and median relMSE over the repeats)."""
         out = []
         rows = [r for r in self.rows if r["case"] == case and r["method"] == method]
         for spp in sorted({r["spp"] for r in rows}):
             rr = [r for r in rows if r["spp"] == spp]
             out.append({"spp": spp, "seconds": float(np.mean([r["seconds"] for r in rr])),
-                        "relmse": float(np.mean([r["relmse"] for r in rr]))})
+                        "relmse": float(np.mean([r["relmse"] for r in rr])),
+                        "relmse_median": float(np.median([r["relmse"] for r in rr]))})
         return out
 
     def run(self):
@@ -362,6 +363,14 @@ class Bench:
                 fit = self.time_by_fit(rows, target, self.refs[(case, m)]["floor"])
                 d = {"seconds_to_target": t, "note": note, "speedup_vs_brute": t_brute / t if t > 0 else float("inf"),
                      "seconds_to_target_fit": fit, "curve": rows}
+                # By the medians of the repeats, target included: the brute force's error under a
+                # point light is heavy-tailed (one render in eight can hold most of a level's mean).
+                med = [r | {"relmse": r["relmse_median"]} for r in rows]
+                target_med = by["brute"][-1]["relmse_median"]
+                tm = t_brute if m == "brute" else self.time_to_reach(med, target_med)[0]
+                d["seconds_to_target_median"] = tm
+                d["speedup_vs_brute_median"] = t_brute / tm if tm > 0 else float("inf")
+                s["target_median"] = target_med
                 for thr in (0.01, 0.004):
                     tt, nn = self.time_to_reach(rows, thr)
                     d[f"seconds_to_{thr:g}"] = tt
@@ -437,6 +446,12 @@ class Bench:
             spm = f"{m['mitsuba']['speedup_vs_brute']:.3g}x" if "mitsuba" in m else "-"
             L.append(f"| {s['case']} | {s['target']:.3g} ({s['brute_spp']} spp) | {cell('brute')} | {cell('glint')} | "
                      f"{sp} | {cell('mitsuba')} | {spm} |")
+        L += ["", "By the medians of the repeats (target: the brute force's median at its top spp): "
+              + "; ".join(f"{s['case']} target {s['target_median']:.3g}, "
+                          + ", ".join(f"{k} {d['seconds_to_target_median']:.3g} s"
+                                      + (f" ({d['speedup_vs_brute_median']:.3g}x)" if k != "brute" else "")
+                                      for k, d in s["methods"].items())
+                          for s in summ if "target_median" in s) + "."]
         L += ["", "Time to relMSE 0.01 / 0.004 (each against its own reference):", "",
               "| case | " + " | ".join(self.a.methods) + " |", "|---|" + "---|" * len(self.a.methods)]
         for s in summ:
