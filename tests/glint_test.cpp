@@ -522,8 +522,9 @@ TEST(Glint, BrdfIsReciprocalFiniteAndConservesEnergy) {
 
 // The renderer's one-walk next-event evaluation and BSDF sample (bsdf_eval_and_sample, with
 // glint_ndf_eval_pair inside) give what bsdf_eval and bsdf_sample give, bit for bit, pruned and
-// unpruned, from the front and the back, for light directions on and off the lobe; without pdf_used the sample's direction and
-// weight are the same, its pdf is left 0, and it is kept where the truncated D is 0.
+// unpruned, from the front and the back, for light directions on and off the lobe; without
+// pdf_used the sample's direction and weight are the same, its pdf is left 0, and it is kept where
+// the truncated D is 0.
 TEST(Glint, EvalAndSampleInOneWalkEqualsTheTwoCalls) {
     SceneNormalMap brushed = smoothRandomMap(64, 0.4f, 17, true), bumpy = smoothRandomMap(64, 0.3f, 61, false);
     Glints g({brushed, bumpy});
@@ -568,7 +569,9 @@ TEST(Glint, EvalAndSampleInOneWalkEqualsTheTwoCalls) {
             for (uint32_t k = 0; k < n; ++k) {
                 const dev::float4* two = &r[6 * size_t(k)];
                 const dev::float4* noPdf = &r[6 * size_t(n) + 3 * size_t(k)];
-                for (int j = 0; j < 3; ++j) ASSERT_TRUE(same(two[j], two[3 + j])) << "map " << map << " prune " << prune << " k " << k << " record " << j;
+                for (int j = 0; j < 3; ++j)
+                    ASSERT_TRUE(same(two[j], two[3 + j]))
+                        << "map " << map << " prune " << prune << " k " << k << " record " << j;
                 ASSERT_TRUE(same(noPdf[0], two[0])) << k;
                 bool ok = two[2].w != 0.0f, okNoPdf = noPdf[2].w != 0.0f;
                 if (ok) {

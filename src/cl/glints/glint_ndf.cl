@@ -208,6 +208,11 @@ static inline float glint_row_terms(const GlintQuery* q, __global const float2* 
     return glint_row_terms_pair(q, normals, jacobians, w, y, x0, ex0, ex1, shift, s, s, (int2)(1, 0), tol).x;
 }
 
+// A pyramid node's normal box (min x, min y, max x, max y), widened by tol, holds s.
+static inline bool glint_box_reaches(float4 b, float2 s, float tol) {
+    return !(s.x < b.x - tol || s.x > b.z + tol || s.y < b.y - tol || s.y > b.w + tol);
+}
+
 // sum += x, compensated (Kahan): a window holds up to ~1e6 similar terms.
 static inline void glint_kahan_add(float* sum, float* comp, float x) {
     float t = x - *comp;
@@ -269,8 +274,8 @@ static inline float2 glint_ndf_eval_pair(const GlintBuffers* g, const GlintQuery
                 int2 pass = (int2)(use_a, use_b);
                 if (q->prune) {
                     float4 b = g->bounds[map->level_offset[l] + (uint)by * map->level_width[l] + (uint)bx];
-                    pass.x = use_a && !(s_a.x < b.x - tol || s_a.x > b.z + tol || s_a.y < b.y - tol || s_a.y > b.w + tol);
-                    pass.y = use_b && !(s_b.x < b.x - tol || s_b.x > b.z + tol || s_b.y < b.y - tol || s_b.y > b.w + tol);
+                    pass.x = use_a && glint_box_reaches(b, s_a, tol);
+                    pass.y = use_b && glint_box_reaches(b, s_b, tol);
                     if (!pass.x && !pass.y) continue;
                 }
                 if (l > 0u) {
@@ -283,9 +288,11 @@ static inline float2 glint_ndf_eval_pair(const GlintBuffers* g, const GlintQuery
                 }
                 int ex0 = max(nx0, x0), ex1 = min(nx0 + size - 1, x1);
                 int ey0 = max(ny0, y0), ey1 = min(ny0 + size - 1, y1);
-                float2 leaf = (float2)(0.0f);  // at most GLINT_LEAF_SIZE rows: plain sums, then compensated into the totals
+                // At most GLINT_LEAF_SIZE rows: plain sums, then compensated into the totals.
+                float2 leaf = (float2)(0.0f);
                 for (int y = ey0; y <= ey1; ++y)
-                    leaf += glint_row_terms_pair(q, normals, jacobians, w, y, nx0, ex0, ex1, shift, s_a, s_b, pass, tol);
+                    leaf += glint_row_terms_pair(q, normals, jacobians, w, y, nx0, ex0, ex1, shift, s_a, s_b, pass,
+                                                 tol);
                 if (pass.x) glint_kahan_add(&sum_a, &comp_a, leaf.x);
                 if (pass.y) glint_kahan_add(&sum_b, &comp_b, leaf.y);
             }
