@@ -149,12 +149,17 @@ static inline bool dielectric_sample(const Material* m, float3 wo, bool entering
     return true;
 }
 
-static inline bool bsdf_sample(const BsdfContext* ctx, const Material* m, float3 wo, bool entering, float uc, float2 u,
-                               BsdfSample* s) {
-    if (!(wo.z > 0.0f)) return false;
+// What a sample is unless its lobe says otherwise: not delta, a reflection, no IOR crossed.
+static inline void bsdf_sample_reset(BsdfSample* s) {
     s->eta = 1.0f;
     s->is_transmission = false;
     s->is_delta = false;
+}
+
+static inline bool bsdf_sample(const BsdfContext* ctx, const Material* m, float3 wo, bool entering, float uc, float2 u,
+                               BsdfSample* s) {
+    if (!(wo.z > 0.0f)) return false;
+    bsdf_sample_reset(s);
     switch (m->type) {
         case MATERIAL_INTERFACE:
             s->wi = -wo;
@@ -178,21 +183,16 @@ static inline bool bsdf_sample(const BsdfContext* ctx, const Material* m, float3
     }
 }
 
-// bsdf_eval at wi (when eval is set; else f = 0 and *pdf = 0) and bsdf_sample from (uc, u) in one
-// call, with the results of the two: a glint material evaluates both of its P-NDF values in one
-// walk over the query's elements.
+// bsdf_eval at wi and bsdf_sample from (uc, u) in one call, with the results of the two: a glint
+// material evaluates both of its P-NDF values in one walk over the query's elements.
 static inline float3 bsdf_eval_and_sample(const BsdfContext* ctx, const Material* m, float3 wo, bool entering,
-                                          bool eval, float3 wi, float* pdf, float uc, float2 u, BsdfSample* s,
-                                          bool* sampled) {
+                                          float3 wi, float* pdf, float uc, float2 u, BsdfSample* s, bool* sampled) {
     if (m->type == MATERIAL_GLINT && wo.z > 0.0f) {
-        s->eta = 1.0f;
-        s->is_transmission = false;
-        s->is_delta = false;
-        return glint_bsdf_eval_and_sample(m, &ctx->glints, &ctx->glint, wo, entering, eval, wi, pdf,
-                                          ctx->pdf_used, uc, u, sampled, &s->wi, &s->pdf, &s->weight);
+        bsdf_sample_reset(s);
+        return glint_bsdf_eval_and_sample(m, &ctx->glints, &ctx->glint, wo, entering, wi, pdf, ctx->pdf_used, uc, u,
+                                          sampled, &s->wi, &s->pdf, &s->weight);
     }
-    *pdf = 0.0f;
-    float3 f = eval ? bsdf_eval(ctx, m, wo, wi, entering, pdf) : (float3)(0.0f);
+    float3 f = bsdf_eval(ctx, m, wo, wi, entering, pdf);
     *sampled = bsdf_sample(ctx, m, wo, entering, uc, u, s);
     return f;
 }

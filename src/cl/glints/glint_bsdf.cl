@@ -187,20 +187,20 @@ static inline bool glint_bsdf_sample(const Material* m, const GlintBuffers* g, c
     return glint_sample_finish(m, q, wo, wm, w, with_pdf, d, wi, pdf, weight);
 }
 
-// glint_bsdf_eval at wi_eval (when eval is set: f and *pdf_eval; else 0) and glint_bsdf_sample
+// glint_bsdf_eval at wi_eval (f and *pdf_eval) and glint_bsdf_sample
 // from (uc, u) of one query, with both values of D from one walk over the window's elements
 // (glint_ndf_eval_pair): the same results as the two calls, at about 60% of their cost. The
 // renderer's next-event estimate and BSDF sample of a hit share a query wherever the light's
 // footprint is the hit's own (every light but point and distant ones in GLINT_FOOTPRINT_PIXEL).
 static inline float3 glint_bsdf_eval_and_sample(const Material* m, const GlintBuffers* g, const GlintQuery* q,
-                                                float3 wo, bool entering, bool eval, float3 wi_eval, float* pdf_eval,
+                                                float3 wo, bool entering, float3 wi_eval, float* pdf_eval,
                                                 bool with_pdf, float uc, float2 u, bool* sampled, float3* wi,
                                                 float* pdf, float3* weight) {
     *pdf_eval = 0.0f;
     *sampled = false;
     if (!q->valid || !(wo.z > 0.0f)) return (float3)(0.0f);
     float3 wm_e = (float3)(0.0f);
-    eval = eval && glint_half_vector(wo, wi_eval, &wm_e);
+    bool eval = glint_half_vector(wo, wi_eval, &wm_e);
     float2 s_map = glint_sample_map_s(g, q, uc, u);
     float3 wm_s, w;
     bool sample = glint_sampled_direction(s_map, wo, entering, &wm_s, &w);

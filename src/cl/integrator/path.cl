@@ -222,7 +222,7 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                                                       sh.duvdy, ray.film_offset, mat.sigma_r);
                     f = bsdf_eval(&nee_ctx, m, wo, wi, entering, &bsdf_pdf);
                 } else {
-                    f = bsdf_eval_and_sample(&bctx, m, wo, entering, true, wi, &bsdf_pdf, u_lobe, u_bsdf, &bs, &sampled);
+                    f = bsdf_eval_and_sample(&bctx, m, wo, entering, wi, &bsdf_pdf, u_lobe, u_bsdf, &bs, &sampled);
                     sample_taken = true;
                 }
                 // The shading and geometric normals must agree on which side the light is.

@@ -99,7 +99,7 @@ KETTLE_KERNEL void test_glint_eval_and_sample(GLINT_BUFFER_PARAMS, __global cons
         ctx.pdf_used = used != 0;
         BsdfSample t;
         bool sampled;
-        f = bsdf_eval_and_sample(&ctx, &m, wo, entering, true, wi, &pdf, n.x, n.yz, &t, &sampled);
+        f = bsdf_eval_and_sample(&ctx, &m, wo, entering, wi, &pdf, n.x, n.yz, &t, &sampled);
         __global float4* o = used ? &out[6 * i + 3] : &out[6 * count + 3 * i];
         o[0] = (float4)(f, pdf);
         test_store_sample(&o[1], sampled, &t);
