@@ -83,6 +83,8 @@ def parse_args(argv=None):
     p.add_argument("--repeats", type=int, default=3,
                    help="renders per ladder level with different seeds, their mean relMSE is the curve (default 3; "
                         "levels below the top get up to 8, as long as a level costs no more than the top one)")
+    p.add_argument("--reanalyse", action="store_true",
+                   help="tables and chart again from docs/.../NAME.csv and NAME.json (no rendering)")
     p.add_argument("--smoke", action="store_true",
                    help="tiny settings: 160x90, references 256 spp, ladders to 32 (Mitsuba 128), name smoke")
     a = p.parse_args(argv)
@@ -333,6 +335,17 @@ class Bench:
         return t * e / target, "extrapolated"
 
     @staticmethod
+    def pooled_target(raw, floor, spp):
+        """The brute force's expected relMSE at `spp`, from every one of its renders `raw`. With independent
+        samples E[relMSE_N] = V / N + floor exactly, so each render's (relMSE - floor) N estimates V.
+        Weighted by N (total squared error over total samples): under a point light the error is
+        heavy-tailed at every level, and the renders with more samples have seen more of the rare bright
+        paths that make up V. Steadier than the top level's mean of a few renders."""
+        n = sum(r["spp"] for r in raw)
+        v = sum((r["relmse"] - floor) * r["spp"] * r["spp"] for r in raw) / n
+        return v / spp + floor
+
+    @staticmethod
     def time_by_fit(rows, target, floor):
         """Cross-check of time_to_reach, robust to one noisy point: relMSE - floor = C / t fitted
         (geometric mean of C) over the top 4 ladder levels; None if they sit on the floor."""
@@ -371,6 +384,14 @@ class Bench:
                 d["seconds_to_target_median"] = tm
                 d["speedup_vs_brute_median"] = t_brute / tm if tm > 0 else float("inf")
                 s["target_median"] = target_med
+                # By the pooled target (pooled_target): the glint's time to it against the brute
+                # force's time at its top level, whose expected error it is.
+                raw = [r for r in self.rows if r["case"] == case and r["method"] == "brute"]
+                target_pool = self.pooled_target(raw, self.refs[(case, "brute")]["floor"], s["brute_spp"])
+                tp = t_brute if m == "brute" else self.time_to_reach(rows, target_pool)[0]
+                d["seconds_to_target_pooled"] = tp
+                d["speedup_vs_brute_pooled"] = t_brute / tp if tp > 0 else float("inf")
+                s["target_pooled"] = target_pool
                 for thr in (0.01, 0.004):
                     tt, nn = self.time_to_reach(rows, thr)
                     d[f"seconds_to_{thr:g}"] = tt
@@ -452,6 +473,14 @@ class Bench:
                                       + (f" ({d['speedup_vs_brute_median']:.3g}x)" if k != "brute" else "")
                                       for k, d in s["methods"].items())
                           for s in summ if "target_median" in s) + "."]
+        L += ["", "By the pooled target (the brute force's expected relMSE at its top spp estimated from all its "
+              "renders: E[relMSE_N] = V/N + floor with independent samples, V from each render's (relMSE - floor) N, "
+              "weighted by N): "
+              + "; ".join(f"{s['case']} target {s['target_pooled']:.3g}, "
+                          + ", ".join(f"{k} {d['seconds_to_target_pooled']:.3g} s"
+                                      + (f" ({d['speedup_vs_brute_pooled']:.3g}x)" if k != "brute" else "")
+                                      for k, d in s["methods"].items())
+                          for s in summ if "target_pooled" in s) + "."]
         L += ["", "Time to relMSE 0.01 / 0.004 (each against its own reference):", "",
               "| case | " + " | ".join(self.a.methods) + " |", "|---|" + "---|" * len(self.a.methods)]
         for s in summ:
@@ -536,8 +565,37 @@ class Bench:
         plt.close(fig)
 
 
+def reanalyse(a):
+    """The tables and chart again from an earlier run's NAME.csv and NAME.json (its machine record kept)."""
+    import csv
+    base = os.path.join(a.docs, a.name)
+    old = json.load(open(base + ".json"))
+    b = Bench(a)
+    for r in csv.DictReader(open(base + ".csv")):
+        for k in ("spp", "repeat", "seed", "ref_spp", "width", "height"):
+            r[k] = int(r[k])
+        for k in ("seconds", "wall_seconds", "relmse", "ref_floor"):
+            r[k] = float(r[k]) if r[k] else None
+        b.rows.append(r)
+    b.cross = {}
+    for s in old["summary"]:
+        b.cross[s["case"]] = s["cross"]
+        for m in s["floors"]:
+            b.refs[(s["case"], m)] = {"floor": s["floors"][m], "spp": s["ref_spp"][m], "seconds": s["ref_seconds"][m]}
+    a.cases = [s["case"] for s in old["summary"]]
+    summ = b.summary()
+    info = old["machine"]
+    with open(base + ".json", "w") as f:
+        json.dump({"machine": info, "summary": summ}, f, indent=1)
+    b.write_markdown(base + ".md", summ, info)
+    b.plot(base + ".png", summ)
+    print(open(base + ".md").read())
+
+
 def main(argv=None):
     a = parse_args(argv)
+    if a.reanalyse:
+        return reanalyse(a)
     print(f"glints error vs time: {a.width}x{a.height}, cases {a.cases}, methods {a.methods}, "
           f"references {a.ref}, ladders to {a.top}; work {a.work}")
     Bench(a).run()

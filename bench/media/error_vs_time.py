@@ -174,6 +174,8 @@ def reanalyse(a):
     for r in csv.DictReader(open(base + ".csv")):
         r["spp"], r["seed"] = int(r["spp"]), int(r["seed"])
         r["time_s"], r["relmse"] = float(r["time_s"]), float(r["relmse"])
+        if r.get("relmae"):
+            r["relmae"] = float(r["relmae"])
         r["wall_s"] = float(r["wall_s"]) if r["wall_s"] else None
         rows.append(r)
     floors = {c: v["ref_floor"] for c, v in meta["cases"].items()}
@@ -263,9 +265,9 @@ def main(argv=None):
                     t = kettle_render(a, scenes[c], tech, spp, seed, tmp)
                     wall = None
                     img, ref, renderer = exr.read_rgb(tmp), refs[c], "kettle"
-                e = exr.relmse(img, ref)
                 rows.append({"case": c, "renderer": renderer, "technique": tech, "spp": spp, "seed": seed,
-                             "time_s": t, "wall_s": wall, "relmse": e})
+                             "time_s": t, "wall_s": wall, "relmse": exr.relmse(img, ref),
+                             "relmae": exr.relmae(img, ref)})
         print(f"level {li}: kettle {klevels[li] if li < len(klevels) else '-'} spp, Cycles {spp_c if cyc else '-'}"
               f" spp, elapsed {time.time() - t_start:.0f} s", flush=True)
     if cyc:
@@ -331,36 +333,40 @@ def git_rev():
     return r.stdout.strip()
 
 
-def curve(rows, case, tech, stat=np.mean):
-    """Mean time and relMSE (mean over the repeats, or `stat`) per spp level."""
+def curve(rows, case, tech, stat=np.mean, metric="relmse"):
+    """Mean time and error (`metric`, mean over the repeats, or `stat`) per spp level."""
     by = {}
     for r in rows:
         if r["case"] == case and r["technique"] == tech:
             by.setdefault(r["spp"], []).append(r)
     spp = sorted(by)
     t = np.array([np.mean([r["time_s"] for r in by[s]]) for s in spp])
-    e = np.array([stat([r["relmse"] for r in by[s]]) for s in spp])
+    e = np.array([stat([r[metric] for r in by[s]]) for s in spp])
     return np.array(spp), t, e
 
 
-def time_to(t, e, target):
+# How each metric falls with time for a finite-variance estimator: error^POWER ~ C / t.
+POWER = {"relmse": 1.0, "relmae": 2.0}
+
+
+def time_to(t, e, target, power=1.0):
     """Time at which the curve (of means or medians) first reaches `target` (log-log interpolation); outside the
-    measured range, extrapolated with relMSE ~ 1/t from the nearest end. Returns (time, how)."""
+    measured range, extrapolated with error^power ~ 1/t from the nearest end. Returns (time, how)."""
     if len(t) == 0:
         return None, "none"
     if e[0] <= target:
-        return float(t[0] * e[0] / target), "extrapolated below the first level"
+        return float(t[0] * (e[0] / target) ** power), "extrapolated below the first level"
     for i in range(1, len(e)):
         if e[i] <= target:
             lt0, lt1, le0, le1 = map(math.log, (max(t[i - 1], 1e-3), max(t[i], 1e-3), e[i - 1], e[i]))
             f = (math.log(target) - le0) / (le1 - le0)
             return float(math.exp(lt0 + f * (lt1 - lt0))), "interpolated"
-    return float(t[-1] * e[-1] / target), "extrapolated beyond the last level"
+    return float(t[-1] * (e[-1] / target) ** power), "extrapolated beyond the last level"
 
 
-def efficiency(t, e, n=3):
-    """C of relMSE ~ C / t, from the top n levels (median of e * t)."""
-    return float(np.median((e * t)[-n:]))
+def efficiency(t, e, n=3, power=1.0):
+    """C of error^power ~ C / t, from the top n levels (median of e^power * t)."""
+    return float(np.median((e ** power * t)[-n:]))
 
 
 # The summaries by two statistics of each level's repeats. The mean is relMSE's expectation, but
@@ -368,22 +374,29 @@ def efficiency(t, e, n=3):
 # (next-event estimation at a collision r from the light weighs 1 / r^2): a level's mean over a
 # few repeats then swings by orders of magnitude with the one render that drew a collision near the
 # light (delta tracking at 128 spp in run 12: 0.68, 1.7, 578). The median over the repeats is the
-# error a render typically has; it is kinder to the heavier-tailed technique.
+# error a render typically has; it is kinder to the heavier-tailed technique. The third summary is
+# by relMAE, mean over the repeats: where the variance is infinite but the mean finite, the absolute
+# error still has a finite expectation, so its mean over repeats settles where relMSE's cannot.
+# (Delta tracking's relMAE then falls slower than t^-1/2: a sum of N draws with tail P(X > x) ~
+# x^-1.5 strays from its mean by ~ N^(2/3), so the error of the average falls like N^-1/3.)
 
-def analyse_stat(rows, a, floors, stat):
+def analyse_stat(rows, a, floors, stat, metric="relmse"):
     summary = {}
+    power = POWER[metric]
     for c in a.cases:
         techs = list(TECHS) + (list(CYCLES_TECHS) if c == PEER_CASE and any(r["renderer"] == "cycles" for r in rows) else [])
-        _, td, ed = curve(rows, c, "delta", stat)
+        _, td, ed = curve(rows, c, "delta", stat, metric)
         target = float(ed[-1])
-        s = {"target_relmse": target, "ref_floor": floors[c], "techniques": {}}
+        s = {"metric": metric, "target_relmse": target, "ref_floor": floors[c] if metric == "relmse" else None,
+             "techniques": {}}
         for tech in techs:
-            spp, t, e = curve(rows, c, tech, stat)
-            tt, how = time_to(t, e, target)
+            spp, t, e = curve(rows, c, tech, stat, metric)
+            tt, how = time_to(t, e, target, power)
             if tech == "delta":
                 tt, how = float(t[-1]), "its final level (the target's definition)"
-            C = efficiency(t, e)
-            s["techniques"][tech] = {"time_to_target_s": tt, "how": how, "C_fit": C, "time_to_target_fit_s": C / target,
+            C = efficiency(t, e, power=power)
+            s["techniques"][tech] = {"time_to_target_s": tt, "how": how, "C_fit": C,
+                                     "time_to_target_fit_s": C / target ** power,
                                      "final_spp": int(spp[-1]), "final_time_s": float(t[-1]),
                                      "final_relmse": float(e[-1])}
         T = s["techniques"]
@@ -403,11 +416,14 @@ def analyse_stat(rows, a, floors, stat):
 
 
 def analyse(rows, a, floors, meta):
-    """The mean's summary, with the median's under each case's "median"."""
+    """The mean's summary, with the median's under each case's "median" and relMAE's under "relmae"."""
     summary = analyse_stat(rows, a, floors, np.mean)
     by_median = analyse_stat(rows, a, floors, np.median)
+    by_mae = analyse_stat(rows, a, floors, np.mean, "relmae") if "relmae" in rows[0] else {}
     for c in summary:
         summary[c]["median"] = by_median[c]
+        if c in by_mae:
+            summary[c]["relmae"] = by_mae[c]
     return summary
 
 
@@ -439,7 +455,8 @@ def write_outputs(a, rows, meta, summary, floors):
         for tech, v in s["techniques"].items():
             L.append(f"| {tech} | {fmt(v['time_to_target_s'])} | {v['how']} | {fmt(v['time_to_target_fit_s'])} | "
                      f"{v['final_spp']} | {fmt(v['final_time_s'])} | {fmt(v['final_relmse'])} |")
-        for name, v in (("mean", s), ("median", s["median"])):
+        stats = [("mean", s), ("median", s["median"])] + ([("relMAE mean", s["relmae"])] if "relmae" in s else [])
+        for name, v in stats:
             L += ["", f"By the {name} of the repeats (target {fmt(v['target_relmse'])}): delta / mis time to target {fmt(v['delta_over_mis_interp'])} "
                   f"(interpolated), {fmt(v['delta_over_mis_fit'])} (fit); mis / best single technique "
                   f"{fmt(v['mis_over_best_single_interp'])} (interpolated), {fmt(v['mis_over_best_single_fit'])} (fit)."]
@@ -476,17 +493,21 @@ def plot(a, rows, summary, floors, meta, base):
               "plume-far": "plume, far point light only",
               "plume-env": "plume, constant environment only"}
     n = len(a.cases)
-    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 4.0), squeeze=False)
-    for ax, c in zip(axes[0], a.cases):
-        for tech in TECHS:
-            spp, t, e = curve(rows, c, tech)
-            ax.loglog(t, e, "o-", color=COLORS[tech], label=f"kettle {tech}", ms=3)
-        ax.axhline(floors[c], color="gray", ls=":", lw=1, label="reference noise")
-        ax.axhline(summary[c]["target_relmse"], color="tab:blue", ls="--", lw=0.7, alpha=0.5, label="delta's final error")
-        ax.set_title(titles.get(c, c), fontsize=9)
-        ax.set_xlabel("kettle render time (s)")
-        ax.grid(True, which="both", alpha=0.3)
-    axes[0][0].set_ylabel("relMSE vs converged reference")
+    metrics = ["relmse"] + (["relmae"] if "relmae" in rows[0] else [])
+    fig, axes = plt.subplots(len(metrics), n, figsize=(4.2 * n, 4.0 * len(metrics)), squeeze=False)
+    for row, metric in zip(axes, metrics):
+        for ax, c in zip(row, a.cases):
+            s = summary[c] if metric == "relmse" else summary[c]["relmae"]
+            for tech in TECHS:
+                spp, t, e = curve(rows, c, tech, metric=metric)
+                ax.loglog(t, e, "o-", color=COLORS[tech], label=f"kettle {tech}", ms=3)
+            if metric == "relmse":
+                ax.axhline(floors[c], color="gray", ls=":", lw=1, label="reference noise")
+            ax.axhline(s["target_relmse"], color="tab:blue", ls="--", lw=0.7, alpha=0.5, label="delta's final error")
+            ax.set_title(titles.get(c, c), fontsize=9)
+            ax.set_xlabel("kettle render time (s)")
+            ax.grid(True, which="both", alpha=0.3)
+        row[0].set_ylabel(("relMSE" if metric == "relmse" else "relMAE") + " vs converged reference, mean of repeats")
     axes[0][0].legend(fontsize=7)
     fig.suptitle(f"kettle media sampling, error vs time, {a.width}x{a.height}, {meta['machine']}, 2 cores, interleaved", fontsize=9)
     fig.tight_layout()

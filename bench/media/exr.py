@@ -31,3 +31,9 @@ def write_rgb(path, img):
 def relmse(x, ref):
     """kettle compare's relMSE: mean((x - ref)^2 / (ref^2 + 0.01)) over pixels and channels."""
     return float(np.mean((x - ref) ** 2 / (ref ** 2 + 0.01)))
+
+
+def relmae(x, ref):
+    """relMSE's absolute counterpart: mean(|x - ref| / sqrt(ref^2 + 0.01)). Its expectation stays finite where
+    a pixel's estimator has infinite variance but a finite mean (a point light inside a scattering medium)."""
+    return float(np.mean(np.abs(x - ref) / np.sqrt(ref ** 2 + 0.01)))
