@@ -181,17 +181,51 @@ double relativeNoise(const Image& img) {
     EXPECT_GT(sq, 0.0);
     return var / sq;
 }
-}  // namespace
 
 // --glint-footprint pixel: a camera ray's hit queries the whole pixel filter's footprint centred
 // on the pixel, so the samples of a pixel all see the same glints and differ only in where they
-// hit (the light's and the camera's directions, a fraction of a pixel apart). Its noise must be a
-// small fraction of that of whole-pixel footprints centred on each jittered sample (full with
-// footprint spp 1), which see the glints move in and out of their footprints. A centre off by the
-// sample's own offset (sign flipped) puts the pixel mode's noise above the full mode's.
-// The filters have unequal variances across and up: a box of radii 0.5 and 1, and pbrt-v4's
-// Gaussian (sigma 0.5) cut at radii 1.5 and 0.75 (variance from the tabulated filter). The pixel
-// renders ask for footprint spp 4, which must not reach the camera ray's hit.
+// hit (the light's and the camera's directions, a fraction of a pixel apart, which the query
+// carries as a turn of the half vector: glint_curvature_uv). Its noise must be a small fraction
+// of that of whole-pixel footprints centred on each jittered sample (full with footprint spp 1),
+// which see the glints move in and out of their footprints: at most `noise` of theirs. A centre
+// off by the sample's own offset (sign flipped) puts the pixel mode's noise above the full mode's.
+// And the pixel's footprint is the filter's: its image lies nearer the filter's average of tiny
+// jittered footprints (1/64 of the pixel each) than pixel footprints of a filter with twice or
+// half the variance do, by the factor `margin` (the footprint is a Gaussian of the filter's
+// variance: exact for no filter, close for pbrt's Gaussian, a shape error for a box). It is no
+// noise: the footprints are pixel-sized, the reference's noise is common to all three.
+void expectPixelFootprintsAreThePixelFilters(const Scene& s, double noise, double margin) {
+    double pixel = relativeNoise(renderGlints(s, GLINT_FOOTPRINT_PIXEL, 4, 32));
+    double full = relativeNoise(renderGlints(s, GLINT_FOOTPRINT_FULL, 1, 32));
+    std::printf("relative variance of the pixel estimates: pixel footprints %.3g, per-sample footprints %.3g\n",
+                pixel, full);
+    EXPECT_LT(pixel, noise * full);
+    Image box = renderGlints(s, GLINT_FOOTPRINT_FULL, 64, 512);
+    auto distanceWithVarianceScaled = [&](float k) {
+        Scene scaled = s;
+        scaled.filter.xRadius *= std::sqrt(k);
+        scaled.filter.yRadius *= std::sqrt(k);
+        scaled.filter.sigma *= std::sqrt(k);
+        return relativeSquaredDistance(renderGlints(scaled, GLINT_FOOTPRINT_PIXEL, 4, 8), box);
+    };
+    double near = distanceWithVarianceScaled(1.0f), wide = distanceWithVarianceScaled(2.0f),
+           narrow = distanceWithVarianceScaled(0.5f);
+    std::printf("relative squared distance to the filter's average: pixel footprints %.3g; of twice the "
+                "variance %.3g, of half %.3g\n",
+                near, wide, narrow);
+    EXPECT_LT(near, margin * std::min(wide, narrow));
+}
+}  // namespace
+
+// The plate: the filters have unequal variances across and up, a box of radii 0.5 and 1, and
+// pbrt-v4's Gaussian (sigma 0.5) cut at radii 1.5 and 0.75 (variance from the tabulated filter).
+// The pixel renders ask for footprint spp 4, which must not reach the camera ray's hit. At this
+// pixel (3 x 6 texels, the map's waves 11 texels long) the box's shape error is 0.68 of the wider
+// filter's distance (the Gaussian's: 0.11), hence the box's margin 0.9 and the Gaussian's 0.5.
+// x and y variances swapped move the images 6.6x (box: 1.08 of the wider's) and 9x (Gaussian:
+// 0.55 of it) further away. Noise: 1e-6 (box) and 0.0023 (Gaussian) of the per-sample
+// footprints'; without the half vector's turn across the pixel (glint_curvature_uv) it was 0.027
+// and 0.024 (each sample saw the pixel's glints from its own half vector), hence 0.01.
 TEST(GlintRender, PixelFootprintsGiveEverySampleOfAPixelTheSameGlints) {
     for (SceneFilter::Type type : {SceneFilter::Type::Box, SceneFilter::Type::Gaussian}) {
         bool isBox = type == SceneFilter::Type::Box;
@@ -200,35 +234,31 @@ TEST(GlintRender, PixelFootprintsGiveEverySampleOfAPixelTheSameGlints) {
         s.filter.type = type;
         s.filter.xRadius = isBox ? 0.5f : 1.5f;
         s.filter.yRadius = isBox ? 1.0f : 0.75f;
-        double pixel = relativeNoise(renderGlints(s, GLINT_FOOTPRINT_PIXEL, 4, 32));
-        double full = relativeNoise(renderGlints(s, GLINT_FOOTPRINT_FULL, 1, 32));
-        std::printf("relative variance of the pixel estimates: pixel footprints %.3g, per-sample footprints %.3g\n",
-                    pixel, full);
-        EXPECT_LT(pixel, 0.05 * full);
-        // And the pixel's footprint is the filter's: its image lies nearer the filter's average of
-        // tiny jittered footprints (1/64 of the pixel each) than pixel footprints of a filter with
-        // twice or half the variance do. Not by much for the box: the footprint is a Gaussian of
-        // the box's variance, not the box, and at this pixel (3 x 6 texels, the map's waves 11
-        // texels long) that shape error is 0.68 of the wider filter's distance (a Gaussian filter
-        // has none: 0.11), hence the box's margin 0.9 and the Gaussian's 0.5. It is no noise: the
-        // footprints are pixel-sized, the reference's noise is common to all three. x and y
-        // variances swapped move the images 6.6x (box: 1.08 of the wider's) and 9x (Gaussian:
-        // 0.55 of it) further away.
-        Image box = renderGlints(s, GLINT_FOOTPRINT_FULL, 64, 512);
-        auto distanceWithVarianceScaled = [&](float k) {
-            Scene scaled = s;
-            scaled.filter.xRadius *= std::sqrt(k);
-            scaled.filter.yRadius *= std::sqrt(k);
-            scaled.filter.sigma *= std::sqrt(k);
-            return relativeSquaredDistance(renderGlints(scaled, GLINT_FOOTPRINT_PIXEL, 4, 8), box);
-        };
-        double near = distanceWithVarianceScaled(1.0f), wide = distanceWithVarianceScaled(2.0f),
-               narrow = distanceWithVarianceScaled(0.5f);
-        std::printf("relative squared distance to the filter's average: pixel footprints %.3g; of twice the "
-                    "variance %.3g, of half %.3g\n",
-                    near, wide, narrow);
-        EXPECT_LT(near, (isBox ? 0.9 : 0.5) * std::min(wide, narrow));
+        expectPixelFootprintsAreThePixelFilters(s, 0.01, isBox ? 0.9 : 0.5);
     }
+}
+
+// The same on a sphere, whose macro normal turns across a pixel by about sigma_r (0.033 rad at
+// sigma_r 0.03; the half vector by a quarter of that): one query per pixel holds only if it
+// carries both turns (glint_query_set_curvature); each sample seeing the pixel's P-NDF from its
+// own normal instead is noise and a second blur. Measured (noise ratio, distance over the nearer
+// wrong filter's): 0.0029 and 0.04 with both turns; the normal's alone 0.014 and 0.12; neither
+// 0.18 and 0.47; both with the wrong sign 0.79 and 1.1. Hence 0.01 and 0.08.
+TEST(GlintRender, PixelFootprintsOnACurvedSurfaceCarryItsTurn) {
+    Scene s = baseScene(64, {0, -4, 0}, {0, 0, 0}, {0, 0, 1}, 30.0f);
+    s.normalMaps.push_back(bumpyNormalMap());
+    SceneMaterial m;
+    m.type = SceneMaterial::Type::Glint;
+    m.eta = glm::vec3(1.0f);
+    m.k = glm::vec3(1e3f);
+    m.normalMap = 0;
+    m.sigmaR = 0.03f;
+    addSphere(s, 1.0f, addMaterial(s, m));
+    addLight(s, SceneLight::Type::Point, glm::vec3(20.0f), {0.3f, -4.0f, 0.2f});
+    s.integrator.maxDepth = 1;
+    s.filter.type = SceneFilter::Type::Gaussian;
+    s.filter.xRadius = s.filter.yRadius = 1.5f;
+    expectPixelFootprintsAreThePixelFilters(s, 0.01, 0.08);
 }
 
 // The pixel footprint's variance per axis is the pixel filter's, in pixels^2: r^2 / 3 for a box,

@@ -112,14 +112,23 @@ TEST(Glint, ConstantMapIsTheIntrinsicGaussian) {
 
 // Failure mode 2: n = n0 + A (u - u0) exactly (far from the wrap): the elements' J is A and
 // D = N(s; n0 + A (u_p - u0), A Sigma_p A^T + sigma_r^2 I), up to the lattice ripple, which a
-// footprint of sigma >= 1 texel damps below exp(-2 pi^2) * 11% = 3e-10.
+// footprint of sigma >= 1 texel damps below exp(-2 pi^2) * 11% = 3e-10. On a curved surface
+// (trials 6 and 7: curvature K per texel, half-vector shift t) the field in the footprint centre's
+// frame is n0 + A (u - u0) + K (u - u_p), linear too: D(s) = N(s + t; n0 + A (u_p - u0),
+// (A + K) Sigma_p (A + K)^T + sigma_r^2 I).
 TEST(Glint, LinearMapMatchesTheExactAnswer) {
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> U(-1.0f, 1.0f);
-    for (int trial = 0; trial < 6; ++trial) {
+    for (int trial = 0; trial < 8; ++trial) {
         glm::mat2 A(U(rng), U(rng), U(rng), U(rng));
         A *= 1e-3f;
         if (trial % 2 == 1) A = glm::outerProduct(glm::vec2(U(rng), U(rng)), glm::vec2(U(rng), U(rng))) * 1e-3f;  // rank 1
+        glm::mat2 K(0.0f);
+        glm::vec2 shift(0.0f);
+        if (trial >= 6) {
+            K = glm::mat2(U(rng), U(rng), U(rng), U(rng)) * 2e-3f;
+            shift = glm::vec2(U(rng), U(rng)) * 0.01f;
+        }
         const glm::vec2 n0(0.1f, 0.05f), u0(128.0f, 128.0f);
         Glints g({mapFromField(256, 256, [&](int x, int y) { return n0 + A * (glm::vec2(x + 0.5f, y + 0.5f) - u0); })});
         float theta = 0.7f * trial;
@@ -132,18 +141,22 @@ TEST(Glint, LinearMapMatchesTheExactAnswer) {
             q.frac = {0.25f, 0.6f};
             q.s00 = Sp[0][0]; q.s01 = Sp[1][0]; q.s11 = Sp[1][1];
             q.sigmaR = sigmaR;
+            // glm is column-major: K[c][r]; the record is (dsx/dU, dsx/dV, dsy/dU, dsy/dV).
+            q.curvature = glm::vec4(K[0][0], K[1][0], K[0][1], K[1][1]);
+            q.shift = shift;
             glm::dvec2 up = glm::dvec2(q.base) + glm::dvec2(q.frac);
-            glm::dmat2 Ad(A), Spd(Sp);
+            glm::dmat2 Ad(A), Spd(Sp), AK = glm::dmat2(A) + glm::dmat2(K);
             glm::dvec2 mean = glm::dvec2(n0) + Ad * (up - glm::dvec2(u0));
-            glm::dmat2 C = Ad * Spd * glm::transpose(Ad) + glm::dmat2(double(sigmaR) * sigmaR);
-            // Points within ~2 standard deviations along C's axes.
+            glm::dmat2 C = AK * Spd * glm::transpose(AK) + glm::dmat2(double(sigmaR) * sigmaR);
+            // Points within ~2 standard deviations along C's axes (in the hit's frame: minus t).
             std::vector<glm::vec2> s;
             double sx = std::sqrt(C[0][0]), sy = std::sqrt(C[1][1]);
             for (double a : {-1.5, 0.0, 1.0})
-                for (double b : {-1.0, 0.0, 1.5}) s.push_back(glm::vec2(mean + glm::dvec2(a * sx, b * sy)));
+                for (double b : {-1.0, 0.0, 1.5})
+                    s.push_back(glm::vec2(mean + glm::dvec2(a * sx, b * sy) - glm::dvec2(shift)));
             std::vector<float> d = g.ndf(q, s);
             for (size_t i = 0; i < s.size(); ++i) {
-                double want = gauss2(s[i], mean, C[0][0], C[1][0], C[1][1]);
+                double want = gauss2(glm::dvec2(s[i]) + glm::dvec2(shift), mean, C[0][0], C[1][0], C[1][1]);
                 if (want < 1e-3 * gauss2(mean, mean, C[0][0], C[1][0], C[1][1])) continue;
                 // Float: s is stored to 2^-24 relative; the exponent's argument (s - m)/sigma_r
                 // then carries ~|s| 6e-8 / sigma_r absolute error: 6e-4 at sigma_r = 1e-4.
@@ -155,30 +168,47 @@ TEST(Glint, LinearMapMatchesTheExactAnswer) {
 }
 
 // Failure mode 8: the pyramid only skips what cannot contribute: pruned = unpruned up to the
-// truncated tails (each below exp(-GLINT_PRUNE_SIGMAS^2 / 2) = 1.5e-8 of an element's peak).
+// truncated tails, each below exp(-GLINT_PRUNE_SIGMAS^2 / 2) = 1.5e-8 of its element's peak
+// w_i / (2 pi sqrt(det C_i)) <= w_i / (2 pi sigma_r^2), so all of them below 1.5e-8 E / (2 pi
+// sigma_r^2) (E = sum w_i). Half the half vectors are drawn round the map's normal at the
+// footprint's centre, where the glints are (the brushed map's lobe is a thin line that uniform
+// draws rarely meet); on curved queries less the shift, the hit frame's s of that normal.
 TEST(Glint, PrunedEqualsUnpruned) {
-    Glints g({smoothRandomMap(128, 0.3f, 5, false), smoothRandomMap(128, 0.3f, 6, true)});
+    const std::vector<SceneNormalMap> maps = {smoothRandomMap(128, 0.3f, 5, false), smoothRandomMap(128, 0.3f, 6, true)};
+    Glints g(maps);
     std::mt19937 rng(9);
     std::uniform_real_distribution<float> U(0.0f, 1.0f);
+    std::normal_distribution<float> Z(0.0f, 1.0f);
     int compared = 0;
     for (int map = 0; map < 2; ++map)
-        for (float fp : {0.0f, 1.0f, 9.0f, 100.0f}) {
+        for (float fp : {0.0f, 1.0f, 9.0f, 100.0f, -9.0f, -100.0f}) {  // negative: curved, |fp|
             NdfQuery q;
             q.map = map;
             q.base = {int(U(rng) * 128), int(U(rng) * 128)};
             q.frac = {U(rng), U(rng)};
+            if (fp < 0.0f) {  // strongly curved: the pyramid's boxes must widen by what K adds
+                fp = -fp;
+                q.curvature = {0.01f, 0.003f, -0.002f, 0.008f};
+                q.shift = {0.02f, -0.01f};
+            }
             q.s00 = fp; q.s01 = 0.3f * fp; q.s11 = 0.5f * fp;
             q.sigmaR = 0.005f;
+            const SceneNormalMap& m = maps[size_t(map)];
+            const float* nc = &m.normals[3 * (size_t(m.height - 1 - q.base.y) * size_t(m.width) + size_t(q.base.x))];
+            const glm::vec2 lobe = glm::vec2(nc[0], nc[1]) - q.shift;
             std::vector<glm::vec2> s;
-            for (int k = 0; k < 400; ++k) s.push_back(glm::vec2(U(rng) - 0.5f, U(rng) - 0.5f) * 0.5f);
-            std::vector<float> pruned = g.ndf(q, s);
+            for (int k = 0; k < 200; ++k) s.push_back(glm::vec2(U(rng) - 0.5f, U(rng) - 0.5f) * 0.5f);
+            for (int k = 0; k < 200; ++k) s.push_back(lobe + 0.03f * glm::vec2(Z(rng), Z(rng)));
+            float mass = 0.0f;
+            std::vector<float> pruned = g.ndf(q, s, &mass);
             q.prune = false;
             std::vector<float> full = g.ndf(q, s);
             float peak = *std::max_element(full.begin(), full.end());
+            const double tails = 1.5e-8 * mass / (2.0 * M_PI * q.sigmaR * q.sigmaR);
             for (size_t i = 0; i < s.size(); ++i) {
                 EXPECT_LE(pruned[i], full[i] * (1.0f + 1e-5f) + 1e-30f);
-                EXPECT_NEAR(pruned[i], full[i], 1e-5f * full[i] + 1e-6f * peak) << "map " << map << " footprint " << fp;
-                compared += full[i] > 1e-3f * peak;
+                EXPECT_NEAR(pruned[i], full[i], 1e-5 * full[i] + tails) << "map " << map << " footprint " << fp;
+                compared += full[i] > 1e-3f * peak && full[i] > 100.0 * tails;
             }
         }
     EXPECT_GT(compared, 200);  // the comparison saw real glints, not only zeros
@@ -331,8 +361,8 @@ BrdfSamples sampleBrdf(const Glints& g, const dev::Material& m, const NdfQuery& 
     ocl::Buffer mb(ctx, sizeof(m), &m), out(ctx, 2 * size_t(n) * sizeof(dev::float4));
     ocl::Kernel k = ctx.kernel("kernels/test_glints.cl", "test_glint_sample");
     cl_uint i = g.device->setArgs(k);
-    k.arg(i, mb).arg(i + 1, q.baseRecord()).arg(i + 2, q.record0()).arg(i + 3, q.record1())
-        .arg(i + 4, dev::float4{wo.x, wo.y, wo.z, 0}).arg(i + 5, seed).arg(i + 6, out).arg(i + 7, n).run(n);
+    k.arg(i, mb).arg(i + 1, q.baseRecord()).arg(i + 2, q.record0()).arg(i + 3, q.record1()).arg(i + 4, q.record2())
+        .arg(i + 5, dev::float4{wo.x, wo.y, wo.z, 0}).arg(i + 6, seed).arg(i + 7, out).arg(i + 8, n).run(n);
     return {out.readVector<dev::float4>(2 * size_t(n))};
 }
 
@@ -349,8 +379,8 @@ std::vector<dev::float4> evalBrdf(const Glints& g, const dev::Material& m, const
     ocl::Buffer mb(ctx, sizeof(m), &m), db = ocl::Buffer::fromVector(ctx, dirs), out(ctx, n * sizeof(dev::float4));
     ocl::Kernel k = ctx.kernel("kernels/test_glints.cl", "test_glint_eval");
     cl_uint i = g.device->setArgs(k);
-    k.arg(i, mb).arg(i + 1, q.baseRecord()).arg(i + 2, q.record0()).arg(i + 3, q.record1()).arg(i + 4, db)
-        .arg(i + 5, out).arg(i + 6, n).run(n);
+    k.arg(i, mb).arg(i + 1, q.baseRecord()).arg(i + 2, q.record0()).arg(i + 3, q.record1()).arg(i + 4, q.record2())
+        .arg(i + 5, db).arg(i + 6, out).arg(i + 7, n).run(n);
     return out.readVector<dev::float4>(n);
 }
 
@@ -365,9 +395,9 @@ std::vector<dev::float4> evalBrdf(const Glints& g, const dev::Material& m, const
 // sample's pdf and weight also match the BRDF's eval (relative 1e-3).
 TEST(Glint, SamplerMatchesPdfChi2) {
     Glints g({smoothRandomMap(64, 0.3f, 51, false), smoothRandomMap(64, 0.3f, 52, true)});
-    struct Case { int map; float theta; float sigmaR; float fp; };
+    struct Case { int map; float theta; float sigmaR; float fp; bool curved = false; };
     std::vector<Case> cases = {{0, 0.0f, 0.02f, 4.0f}, {0, 40.0f, 0.01f, 1.0f}, {0, 75.0f, 0.02f, 16.0f},
-                               {1, 30.0f, 0.01f, 4.0f}};
+                               {1, 30.0f, 0.01f, 4.0f}, {1, 20.0f, 0.01f, 9.0f, true}};
     const double alpha = test::sidak(0.01, (int)cases.size());
     const uint32_t N = 1000000;
     const int cells = 80, sub = 6;  // cells per axis; Gauss-Legendre points per cell and axis
@@ -380,6 +410,10 @@ TEST(Glint, SamplerMatchesPdfChi2) {
         q.frac = {0.37f, 0.81f};
         q.s00 = 0.25f + c.fp; q.s01 = 0.3f * c.fp; q.s11 = 0.25f + 0.5f * c.fp;
         q.sigmaR = c.sigmaR;
+        if (c.curved) {  // a pixel footprint on a curved surface: K spreads the lobe by ~2 sigma_r
+            q.curvature = {0.006f, 0.002f, -0.001f, 0.005f};
+            q.shift = {0.01f, -0.005f};
+        }
         dev::Material m = glintMaterial(0.2f, false);
         glm::vec3 wo = woAt(c.theta);
         BrdfSamples smp = sampleBrdf(g, m, q, wo, 7u, N);
@@ -561,8 +595,8 @@ TEST(Glint, EvalAndSampleInOneWalkEqualsTheTwoCalls) {
                 out(ctx, 9 * size_t(n) * sizeof(dev::float4));
             ocl::Kernel kern = ctx.kernel("kernels/test_glints.cl", "test_glint_eval_and_sample");
             cl_uint i = g.device->setArgs(kern);
-            kern.arg(i, mb).arg(i + 1, q.baseRecord()).arg(i + 2, q.record0()).arg(i + 3, q.record1()).arg(i + 4, db)
-                .arg(i + 5, 5u).arg(i + 6, out).arg(i + 7, n).run(n);
+            kern.arg(i, mb).arg(i + 1, q.baseRecord()).arg(i + 2, q.record0()).arg(i + 3, q.record1())
+                .arg(i + 4, q.record2()).arg(i + 5, db).arg(i + 6, 5u).arg(i + 7, out).arg(i + 8, n).run(n);
             std::vector<dev::float4> r = out.readVector<dev::float4>(9 * size_t(n));
             auto same = [](const dev::float4& a, const dev::float4& b) { return std::memcmp(&a, &b, sizeof(a)) == 0; };
             size_t lit = 0, sampled = 0, keptOnlyWithoutPdf = 0;
@@ -739,31 +773,59 @@ TEST(Glint, PixelFootprintQueryIsCentredOnThePixelAndKeepsPartOfTheOffsetWhenCap
     capped.glint_pixel_var_x = capped.glint_pixel_var_y = 1.0f / 3.0f;
     // duv/dx (0.01, 0.0025) and duv/dy (0, 0.02): (0.64, 0.08) and (0, 0.64) texels on 64 x 32.
     // Capped: (0.5, 0) and (0, 1): 32 texels, variance 1024 / 3 per axis, f = 0.75, sqrt(1 - f) = 1/2.
-    std::vector<dev::float4> small = {{0.3f, 0.6f, 0.01f, 0.0025f}, {0.0f, 0.02f, 0.25f, -0.4f}, {1, 0.005f, 0, 0},
-                                      {0.3f, 0.6f, 0.01f, 0.0025f}, {0.0f, 0.02f, 0.25f, -0.4f}, {0, 0.005f, 0, 0}};
-    std::vector<dev::float4> large = {{0.3f, 0.6f, 0.5f, 0.0f}, {0.0f, 1.0f, 0.2f, 0.1f}, {1, 0.005f, 0, 0}};
+    // Per query: (uv, duv/dx), (duv/dy, film offset), (pixel?, sigma_r), curvature per uv.
+    const dev::float4 curv{0.5f, 0.1f, -0.2f, 0.3f}, flat{0, 0, 0, 0};
+    std::vector<dev::float4> small = {{0.3f, 0.6f, 0.01f, 0.0025f}, {0.0f, 0.02f, 0.25f, -0.4f}, {1, 0.005f, 0, 0}, flat,
+                                      {0.3f, 0.6f, 0.01f, 0.0025f}, {0.0f, 0.02f, 0.25f, -0.4f}, {0, 0.005f, 0, 0}, curv,
+                                      {0.3f, 0.6f, 0.01f, 0.0025f}, {0.0f, 0.02f, 0.25f, -0.4f}, {1, 0.005f, 0, 0}, curv};
+    std::vector<dev::float4> large = {{0.3f, 0.6f, 0.5f, 0.0f}, {0.0f, 1.0f, 0.2f, 0.1f}, {1, 0.005f, 0, 0}, flat};
     auto query = [&](const dev::RenderParams& p, const std::vector<dev::float4>& in) {
-        uint32_t n = uint32_t(in.size() / 3);
+        uint32_t n = uint32_t(in.size() / 4);
         ocl::Buffer pb = ocl::Buffer::fromVector(ctx, std::vector<dev::RenderParams>{p});
-        ocl::Buffer ib = ocl::Buffer::fromVector(ctx, in), out(ctx, 2 * n * sizeof(dev::float4));
+        ocl::Buffer ib = ocl::Buffer::fromVector(ctx, in), out(ctx, 4 * n * sizeof(dev::float4));
         ctx.kernel("kernels/test_glints.cl", "test_glint_query_for_path_hit").arg(0, pb).arg(1, g.device->maps)
             .arg(2, ib).arg(3, out).arg(4, n).run(n);
-        return out.readVector<dev::float4>(2 * n);
+        return out.readVector<dev::float4>(4 * n);
     };
     auto texel = [](const dev::float4& r) { return glm::vec2(r.x + r.z, r.y + r.w); };
     std::vector<dev::float4> r = query(prm, small);
+    const uint32_t n = 3;
     // Camera hit: centre (0.3 - 0.0025, 0.6 - 0.000625 + 0.008) = (19.04, 19.436) texels.
     EXPECT_NEAR(texel(r[0]).x, 19.04f, 1e-4f);
     EXPECT_NEAR(texel(r[0]).y, 19.436f, 1e-4f);
-    EXPECT_NEAR(r[2].x, 0.4096f / 12.0f + 0.25f, 1e-6f);
-    EXPECT_NEAR(r[2].y, 0.0512f / 12.0f, 1e-6f);
-    EXPECT_NEAR(r[2].z, 0.0064f / 12.0f + 0.4096f / 3.0f + 0.25f, 1e-6f);
-    // The path's query: at uv, with the footprint scale's covariance.
+    EXPECT_NEAR(r[n].x, 0.4096f / 12.0f + 0.25f, 1e-6f);
+    EXPECT_NEAR(r[n].y, 0.0512f / 12.0f, 1e-6f);
+    EXPECT_NEAR(r[n].z, 0.0064f / 12.0f + 0.4096f / 3.0f + 0.25f, 1e-6f);
+    // The path's query: at uv, with the footprint scale's covariance; flat whatever the surface.
     EXPECT_NEAR(texel(r[1]).x, 19.2f, 1e-4f);
     EXPECT_NEAR(texel(r[1]).y, 19.2f, 1e-4f);
-    EXPECT_NEAR(r[3].x, 0.4096f / 48.0f + 0.25f, 1e-6f);
-    EXPECT_NEAR(r[3].y, 0.0512f / 48.0f, 1e-6f);
-    EXPECT_NEAR(r[3].z, (0.0064f + 0.4096f) / 48.0f + 0.25f, 1e-6f);
+    EXPECT_NEAR(r[n + 1].x, 0.4096f / 48.0f + 0.25f, 1e-6f);
+    EXPECT_NEAR(r[n + 1].y, 0.0512f / 48.0f, 1e-6f);
+    EXPECT_NEAR(r[n + 1].z, (0.0064f + 0.4096f) / 48.0f + 0.25f, 1e-6f);
+    for (uint32_t i : {0u, 1u}) {
+        EXPECT_EQ(r[2 * n + i].x, 0.0f);
+        EXPECT_EQ(r[3 * n + i].x, 0.0f);
+    }
+    // Curved, the camera hit's query: K per texel (curvature / (64, 32)) times A = I - floor^2
+    // Sigma^-1 (the turn follows the pixel's share of an offset, not the floor's), and the shift
+    // K_uv (uv - centre) with uv - centre = (0.0025, -0.007375).
+    EXPECT_NEAR(texel(r[2]).x, 19.04f, 1e-4f);
+    {
+        const double f2 = double(GLINT_FOOTPRINT_MIN_SIGMA) * GLINT_FOOTPRINT_MIN_SIGMA;
+        const double s00 = r[n + 2].x, s01 = r[n + 2].y, s11 = r[n + 2].z, det = s00 * s11 - s01 * s01;
+        const double a00 = 1 - f2 * s11 / det, a01 = f2 * s01 / det, a11 = 1 - f2 * s00 / det;
+        const double k[4] = {0.5 / 64, 0.1 / 32, -0.2 / 64, 0.3 / 32};
+        const double want[4] = {k[0] * a00 + k[1] * a01, k[0] * a01 + k[1] * a11, k[2] * a00 + k[3] * a01,
+                                k[2] * a01 + k[3] * a11};
+        EXPECT_LT(a00, 0.5);  // the floor is a good share of this small footprint: A matters here
+        EXPECT_NEAR(r[2 * n + 2].x, want[0], 1e-6 * std::abs(k[0]));
+        EXPECT_NEAR(r[2 * n + 2].y, want[1], 1e-6 * std::abs(k[0]));
+        EXPECT_NEAR(r[2 * n + 2].z, want[2], 1e-6 * std::abs(k[0]));
+        EXPECT_NEAR(r[2 * n + 2].w, want[3], 1e-6 * std::abs(k[0]));
+    }
+    EXPECT_NEAR(r[3 * n + 2].x, 0.5f * 0.0025f - 0.1f * 0.007375f, 2e-7f);
+    EXPECT_NEAR(r[3 * n + 2].y, -0.2f * 0.0025f - 0.3f * 0.007375f, 2e-7f);
+    EXPECT_GT(r[3 * n + 2].z, 0.0f);  // the pyramid's widening
     // Capped: centre uv - (1 - 1/2) (0.1, 0.1) = (0.25, 0.55) = (16, 17.6) texels; 256 per axis.
     r = query(capped, large);
     EXPECT_NEAR(texel(r[0]).x, 16.0f, 1e-4f);

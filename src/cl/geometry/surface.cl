@@ -40,6 +40,49 @@ static inline float3 surface_normals(__global const Triangle* tris, __global con
     return ng;
 }
 
+// The triangle's vertex uv; pbrt's default when a mesh has none: (0,0), (1,0), (1,1) on every
+// triangle.
+static inline void surface_vertex_uvs(Vertex v0, Vertex v1, Vertex v2, float2* uv0, float2* uv1, float2* uv2) {
+    *uv0 = v0.uv.z > 0.0f ? v0.uv.xy : (float2)(0.0f, 0.0f);
+    *uv1 = v1.uv.z > 0.0f ? v1.uv.xy : (float2)(1.0f, 0.0f);
+    *uv2 = v2.uv.z > 0.0f ? v2.uv.xy : (float2)(1.0f, 1.0f);
+}
+
+// d/du and d/dv of a quantity interpolated linearly over the triangle from its vertex values a0,
+// a1, a2, by its vertex uv; false (outputs untouched) where the uv are degenerate.
+static inline bool surface_uv_derivatives(float3 a0, float3 a1, float3 a2, float2 uv0, float2 uv1, float2 uv2,
+                                          float3* ddu, float3* ddv) {
+    float2 duv02 = uv0 - uv2, duv12 = uv1 - uv2;
+    float3 d02 = a0 - a2, d12 = a1 - a2;
+    float det = duv02.x * duv12.y - duv02.y * duv12.x;
+    if (!(fabs(det) > 1e-12f)) return false;
+    float inv = 1.0f / det;
+    *ddu = (duv12.y * d02 - duv02.y * d12) * inv;
+    *ddv = (duv02.x * d12 - duv12.x * d02) * inv;
+    return true;
+}
+
+// How the interpolated shading normal turns along u and v at hit `h` (pbrt-v4's dn/du, dn/dv of
+// a triangle): the interpolated normal's derivatives over its length, whose tangential part is
+// the unit normal's; zero for a mesh without vertex normals (flat) or with degenerate uv.
+static inline void surface_normal_derivatives(__global const TriangleInfo* infos, __global const Vertex* verts, Hit h,
+                                              float3* dndu, float3* dndv) {
+    TriangleInfo info = infos[h.prim];
+    Vertex v0 = verts[info.i0], v1 = verts[info.i1], v2 = verts[info.i2];
+    *dndu = *dndv = (float3)(0.0f);
+    if (!(v0.normal.w > 0.0f)) return;
+    float3 n = (1.0f - h.b1 - h.b2) * v0.normal.xyz + h.b1 * v1.normal.xyz + h.b2 * v2.normal.xyz;
+    float len2 = dot(n, n);
+    if (!(len2 > 0.0f)) return;
+    float2 uv0, uv1, uv2;
+    surface_vertex_uvs(v0, v1, v2, &uv0, &uv1, &uv2);
+    float3 du, dv;
+    if (!surface_uv_derivatives(v0.normal.xyz, v1.normal.xyz, v2.normal.xyz, uv0, uv1, uv2, &du, &dv)) return;
+    float r = rsqrt(len2);
+    *dndu = du * r;
+    *dndv = dv * r;
+}
+
 // Position, normals and uv of hit `h` (triangle in BVH order).
 static inline SurfaceHit surface_from_hit(__global const Triangle* tris, __global const TriangleInfo* infos,
                                    __global const Vertex* verts, Hit h, const Ray* ray) {
@@ -54,19 +97,10 @@ static inline SurfaceHit surface_from_hit(__global const Triangle* tris, __globa
 
     s.ng = surface_normals(tris, infos, verts, h, &s.ns);
 
-    // pbrt's default when a mesh has no uv: (0,0), (1,0), (1,1) on every triangle.
-    float2 uv0 = v0.uv.z > 0.0f ? v0.uv.xy : (float2)(0.0f, 0.0f);
-    float2 uv1 = v1.uv.z > 0.0f ? v1.uv.xy : (float2)(1.0f, 0.0f);
-    float2 uv2 = v2.uv.z > 0.0f ? v2.uv.xy : (float2)(1.0f, 1.0f);
+    float2 uv0, uv1, uv2;
+    surface_vertex_uvs(v0, v1, v2, &uv0, &uv1, &uv2);
     s.uv = b0 * uv0 + h.b1 * uv1 + h.b2 * uv2;
-    float2 duv02 = uv0 - uv2, duv12 = uv1 - uv2;
-    float3 dp02 = p0 - p2, dp12 = p1 - p2;
-    float det = duv02.x * duv12.y - duv02.y * duv12.x;
-    if (fabs(det) > 1e-12f) {
-        float inv = 1.0f / det;
-        s.dpdu = (duv12.y * dp02 - duv02.y * dp12) * inv;
-        s.dpdv = (duv02.x * dp12 - duv12.x * dp02) * inv;
-    } else {
+    if (!surface_uv_derivatives(p0, p1, p2, uv0, uv1, uv2, &s.dpdu, &s.dpdv)) {
         Frame f = frame_from_normal(s.ng);
         s.dpdu = f.t;
         s.dpdv = f.b;

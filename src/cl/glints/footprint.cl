@@ -92,17 +92,70 @@ static inline GlintQuery glint_query_for_path_hit(__global const RenderParams* p
                                sigma_r);
 }
 
+// How the half vector h = (wo + wi) / |wo + wi| turns as the hit moves by dp, with wo toward a
+// point (the camera's pinhole) at distance 1 / inv_dist_o and wi toward one (a point light) at
+// 1 / inv_dist_i (0: a distant light, fixed wi). A unit direction w toward a fixed point at
+// distance r turns by (w (w . dp) - dp) / r.
+static inline float3 glint_half_vector_turn(float3 wo, float3 wi, float inv_dist_o, float inv_dist_i, float3 dp) {
+    float3 sum = wo + wi;
+    float len = length(sum);
+    float3 h = sum / len;
+    float3 ds = (wo * dot(wo, dp) - dp) * inv_dist_o + (wi * dot(wi, dp) - dp) * inv_dist_i;
+    return (ds - h * dot(h, ds)) / len;
+}
+
+// What a pixel's footprint must carry beyond the map (glint_query_set_curvature), per unit of uv
+// in the map's half-vector coordinates, (dsx/du, dsx/dv, dsy/du, dsy/dv): the turn of the
+// hit's macro normal (dn/du, dn/dv: geometry/surface.cl) less the turn of the half vector
+// (dh/du, dh/dv: glint_half_vector_turn), both across the footprint. A micro-normal at u
+// reflects the light into the camera where n(u) = h(u); with the macro normal's turn K_n and the
+// half vector's K_h that is n_map(u) + (K_n - K_h)(u - u_p) = h(u_p) in the frame of the
+// footprint's centre u_p, to first order (the seed's P-NDF takes both as constant over the
+// footprint). `f` is the hit's frame faced toward wo (its normal negated when !entering, and dn
+// with it); the map's coordinates are that frame's through glint_map_s, so both sides see the
+// same field.
+static inline float4 glint_curvature_uv(Frame f, float3 dndu, float3 dndv, float3 dhdu, float3 dhdv, float m_z,
+                                        bool entering) {
+    if (!entering) { dndu = -dndu; dndv = -dndv; }
+    float3 du = m_z * dndu - dhdu, dv = m_z * dndv - dhdv;
+    float4 k = (float4)(dot(f.t, du), dot(f.t, dv), dot(f.b, du), dot(f.b, dv));
+    return entering ? k : (float4)(-k.x, -k.y, k.z, k.w);
+}
+
 // PIXEL's query of a camera ray's hit, for its point and distant lights: `film_offset` is that
-// ray's offset from its pixel's centre.
+// ray's offset from its pixel's centre, `curv_uv` how the macro normal turns against the half
+// vector across the footprint (glint_curvature_uv). A per-sample footprint's jitter covers that
+// turn; one query per pixel must carry it itself (glint_query_set_curvature). Without it each
+// sample would see the whole pixel's P-NDF shifted by its own normal's and half vector's turn:
+// noise, and the glints blurred by the turn across the pixel a second time.
 static inline GlintQuery glint_pixel_query(__global const RenderParams* prm, __global const GlintMap* maps, uint map,
-                                           float2 uv, float2 duvdx, float2 duvdy, float2 film_offset, float sigma_r) {
+                                           float2 uv, float2 duvdx, float2 duvdy, float2 film_offset, float sigma_r,
+                                           float4 curv_uv) {
     float2 dx = duvdx * sqrt(prm->glint_pixel_var_x), dy = duvdy * sqrt(prm->glint_pixel_var_y);
     float2 size = (float2)((float)maps[map].width, (float)maps[map].height);
     float2 tx = dx * size, ty = dy * size;
     float f = glint_footprint_cap(tx.x * tx.x + ty.x * ty.x, tx.x * tx.y + ty.x * ty.y, tx.y * tx.y + ty.y * ty.y);
     float2 to_centre = (1.0f - sqrt(1.0f - f)) * (duvdx * film_offset.x + duvdy * film_offset.y);
     if (!(isfinite(to_centre.x) && isfinite(to_centre.y))) to_centre = (float2)(0.0f);  // as FULL
-    return glint_query_for_hit(maps, map, uv - to_centre, dx, dy, 1.0f, GLINT_FOOTPRINT_FULL, sigma_r);
+    GlintQuery q = glint_query_for_hit(maps, map, uv - to_centre, dx, dy, 1.0f, GLINT_FOOTPRINT_FULL, sigma_r);
+    // Per texel; the hit is to_centre (uv) from the query's centre.
+    float4 k = (float4)(curv_uv.x / size.x, curv_uv.y / size.y, curv_uv.z / size.x, curv_uv.w / size.y);
+    // The footprint's floor (glint_footprint) blurs the map round each sample's point rather
+    // than spreading the samples: the turn follows the pixel's share of an offset u - u_p, whose
+    // best linear predictor is A (u - u_p), A = Sigma_pix (Sigma_pix + floor)^-1 = I - floor
+    // Sigma^-1. K A in place of K (applied over the floor too it blurred the glints by K floor,
+    // the scale of sigma_r on a sphere of a few hundred texels' radius).
+    const float f2 = GLINT_FOOTPRINT_MIN_SIGMA * GLINT_FOOTPRINT_MIN_SIGMA;
+    float4 sp = q.sigma_p;
+    float det = sp.x * sp.z - sp.y * sp.y;  // >= f2^2 > 0: the floor is in it
+    if (det > 0.0f) {
+        float a00 = 1.0f - f2 * sp.z / det, a01 = f2 * sp.y / det, a11 = 1.0f - f2 * sp.x / det;
+        k = (float4)(k.x * a00 + k.y * a01, k.x * a01 + k.y * a11, k.z * a00 + k.w * a01, k.z * a01 + k.w * a11);
+    }
+    float2 shift = (float2)(curv_uv.x * to_centre.x + curv_uv.y * to_centre.y,
+                            curv_uv.z * to_centre.x + curv_uv.w * to_centre.y);
+    glint_query_set_curvature(&q, k, shift);
+    return q;
 }
 
 #endif

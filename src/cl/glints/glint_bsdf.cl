@@ -142,7 +142,12 @@ static inline float2 glint_sample_map_s(const GlintBuffers* g, const GlintQuery*
         float2 n = g->normals[i];
         float4 j = g->jacobians[i];
         float2 zs = glint_gaussian2(rng_next2(&rng));
-        return n + (float2)(j.x * du.x + j.y * du.y, j.z * du.x + j.w * du.y) + q->sigma_r * zs;
+        float2 s = n + (float2)(j.x * du.x + j.y * du.y, j.z * du.x + j.w * du.y) + q->sigma_r * zs;
+        if (q->curved) {  // the centre's frame adds K (u - u_p); back to the hit's frame
+            float2 o = off - q->frac;
+            s += (float2)(q->curv.x * o.x + q->curv.y * o.y, q->curv.z * o.x + q->curv.w * o.y) - q->s_shift;
+        }
+        return s;
     }
     return (float2)(2.0f);
 }

@@ -51,6 +51,11 @@ typedef struct {
     float4 l;             // Cholesky factor of Sigma_u = sigma_h^2 S^-1 Sigma_p: (L00, L10, L11, det L)
     int2 lo, hi;          // window of element indices (unwrapped), inclusive
     float mass;           // E = sum_i w_i (the P-NDF's integral over all of R^2)
+    uint curved;          // 1: curv, s_shift and curv_tol apply (glint_query_set_curvature)
+    float4 curv;          // K = (dsx/dU, dsx/dV, dsy/dU, dsy/dV) per texel: the macro normal's turn
+                          // against the half vector's
+    float2 s_shift;       // K (u_hit - u_p): a half vector from the hit's frame to the centre's
+    float2 curv_tol;      // per axis: what K adds to a pyramid box over the window
 } GlintQuery;
 
 // Lower Cholesky factor of a symmetric PSD (a, b; b, c) with determinant `det` (given, so it is
@@ -124,14 +129,44 @@ static inline GlintQuery glint_query_make(uint map, int2 base, float2 frac, floa
     q.lo = base + (int2)((int)ceil(frac.x - 0.5f - rx), (int)ceil(frac.y - 0.5f - ry));
     q.hi = base + (int2)((int)floor(frac.x - 0.5f + rx), (int)floor(frac.y - 0.5f + ry));
     q.mass = glint_lattice_mass((float4)(h2 + p00, p01, h2 + p11, 0.0f), frac);
+    q.curved = 0u;
+    q.curv = (float4)(0.0f);
+    q.s_shift = q.curv_tol = (float2)(0.0f);
     return q;
 }
 
+// A footprint across which the macro normal turns against the half vector (the renderer's pixel
+// footprints on a curved surface, or with the camera or a point light near: glint_curvature_uv in
+// glints/footprint.cl): in the frame of the footprint's centre u_p, and with the half vector
+// held at its value there, the map's normal at u is n(u) + K (u - u_p), K per texel in the map's
+// s coordinates. Each element's normal then is
+// n_i - K d_i (d_i = u_p - u_i) and its Jacobian J_i + K (exact for a linear map), and a half
+// vector s of the hit's own frame is s + shift in the centre's, shift = K (u_hit - u_p) (first
+// order). The pyramid's boxes hold n_i +- reach |J_i|, so its test widens per axis by what K can
+// add inside the window: |K d| + reach |K|. A flat K (or a non-finite one) leaves q as it was.
+static inline void glint_query_set_curvature(GlintQuery* q, float4 k, float2 shift) {
+    if (!(isfinite(k.x) && isfinite(k.y) && isfinite(k.z) && isfinite(k.w) && isfinite(shift.x) &&
+          isfinite(shift.y)))
+        return;
+    if (k.x == 0.0f && k.y == 0.0f && k.z == 0.0f && k.w == 0.0f) return;
+    q->curved = 1u;
+    q->curv = k;
+    q->s_shift = shift;
+    // The largest |d| over the window's elements (at lo + 1/2 .. hi + 1/2), per axis.
+    float dx = fmax((float)(q->base.x - q->lo.x) + q->frac.x - 0.5f, (float)(q->hi.x - q->base.x) + 0.5f - q->frac.x);
+    float dy = fmax((float)(q->base.y - q->lo.y) + q->frac.y - 0.5f, (float)(q->hi.y - q->base.y) + 0.5f - q->frac.y);
+    const float reach = GLINT_PRUNE_SIGMAS * GLINT_SIGMA_H;
+    q->curv_tol = (float2)(fabs(k.x) * (dx + reach) + fabs(k.y) * (dy + reach),
+                           fabs(k.z) * (dx + reach) + fabs(k.w) * (dy + reach));
+}
+
 // A query from the records host tools pass (src/host/glints/glint_device.h, NdfQuery):
-// base = (base.x, base.y, map, prune), r0 = (frac.x, frac.y, sigma_r, 0), r1 = (s00, s01, s11, 0).
-static inline GlintQuery glint_query_from_record(int4 base, float4 r0, float4 r1) {
-    GlintQuery q = glint_query_make((uint)base.z, base.xy, r0.xy, r1, r0.z);
+// base = (base.x, base.y, map, prune), r0 = (frac.x, frac.y, sigma_r, shift.x),
+// r1 = (s00, s01, s11, shift.y), r2 = curvature K (glint_query_set_curvature).
+static inline GlintQuery glint_query_from_record(int4 base, float4 r0, float4 r1, float4 r2) {
+    GlintQuery q = glint_query_make((uint)base.z, base.xy, r0.xy, (float4)(r1.xyz, 0.0f), r0.z);
     q.prune = (uint)base.w;
+    glint_query_set_curvature(&q, r2, (float2)(r0.w, r1.w));
     return q;
 }
 
@@ -169,6 +204,17 @@ static inline float2 glint_row_terms_pair(const GlintQuery* q, __global const fl
     float4 nx = (float4)(n0.x, n1.x, n2.x, n3.x), ny = (float4)(n0.y, n1.y, n2.y, n3.y);
     float4 ja = (float4)(j0.x, j1.x, j2.x, j3.x), jb = (float4)(j0.y, j1.y, j2.y, j3.y);  // dnx/dU, dnx/dV
     float4 jc = (float4)(j0.z, j1.z, j2.z, j3.z), jd = (float4)(j0.w, j1.w, j2.w, j3.w);  // dny/dU, dny/dV
+    // d = u_p - u_i, exact: integer texel offsets plus the fraction.
+    float4 dx = convert_float4((int4)(shift.x) - xs) + (q->frac.x - 0.5f);
+    float dy = (float)(shift.y - y) + (q->frac.y - 0.5f);
+    if (q->curved) {  // in the centre's frame (glint_query_set_curvature)
+        nx -= q->curv.x * dx + q->curv.y * dy;
+        ny -= q->curv.z * dx + q->curv.w * dy;
+        ja += q->curv.x;
+        jb += q->curv.y;
+        jc += q->curv.z;
+        jd += q->curv.w;
+    }
     int4 lane_a = pass.x ? lane : (int4)(0), lane_b = pass.y ? lane : (int4)(0);
     if (q->prune) {
         // Element box test: the normals each element reaches within GLINT_PRUNE_SIGMAS spatial
@@ -180,9 +226,6 @@ static inline float2 glint_row_terms_pair(const GlintQuery* q, __global const fl
     }
     bool any_a = any(lane_a), any_b = any(lane_b);
     if (!any_a && !any_b) return (float2)(0.0f);
-    // d = u_p - u_i, exact: integer texel offsets plus the fraction.
-    float4 dx = convert_float4((int4)(shift.x) - xs) + (q->frac.x - 0.5f);
-    float dy = (float)(shift.y - y) + (q->frac.y - 0.5f);
     float4 wx = q->s_w.x * dx + q->s_w.y * dy, wy = q->s_w.z * dy;
     float4 qs = wx * wx + wy * wy;
     float4 kdx = q->k.x * dx + q->k.y * dy, kdy = q->k.y * dx + q->k.z * dy;
@@ -208,9 +251,9 @@ static inline float glint_row_terms(const GlintQuery* q, __global const float2* 
     return glint_row_terms_pair(q, normals, jacobians, w, y, x0, ex0, ex1, shift, s, s, (int2)(1, 0), tol).x;
 }
 
-// A pyramid node's normal box (min x, min y, max x, max y), widened by tol, holds s.
-static inline bool glint_box_reaches(float4 b, float2 s, float tol) {
-    return !(s.x < b.x - tol || s.x > b.z + tol || s.y < b.y - tol || s.y > b.w + tol);
+// A pyramid node's normal box (min x, min y, max x, max y), widened by tol per axis, holds s.
+static inline bool glint_box_reaches(float4 b, float2 s, float2 tol) {
+    return !(s.x < b.x - tol.x || s.x > b.z + tol.x || s.y < b.y - tol.y || s.y > b.w + tol.y);
 }
 
 // sum += x, compensated (Kahan): a window holds up to ~1e6 similar terms.
@@ -235,6 +278,10 @@ static inline int glint_floor_div(int a, int b) {
 // D(s_a) is glint_ndf_eval(s_a)'s bit for bit, and so is D(s_b).
 static inline float2 glint_ndf_eval_pair(const GlintBuffers* g, const GlintQuery* q, float2 s_a, float2 s_b,
                                          bool use_b) {
+    if (q->curved) {
+        s_a += q->s_shift;
+        s_b += q->s_shift;
+    }
     bool use_a = dot(s_a, s_a) < 1.0f;
     use_b = use_b && dot(s_b, s_b) < 1.0f;
     if (!q->valid || !(use_a || use_b)) return (float2)(0.0f);
@@ -242,6 +289,7 @@ static inline float2 glint_ndf_eval_pair(const GlintBuffers* g, const GlintQuery
     const int w = (int)map->width, h = (int)map->height;
     const uint top = map->level_count - 1u;
     const float tol = GLINT_PRUNE_SIGMAS * q->sigma_r;
+    const float2 node_tol = (float2)(tol) + q->curv_tol;
     __global const float2* normals = g->normals + map->element_offset;
     __global const float4* jacobians = g->jacobians + map->element_offset;
     float sum_a = 0.0f, comp_a = 0.0f, sum_b = 0.0f, comp_b = 0.0f;
@@ -274,8 +322,8 @@ static inline float2 glint_ndf_eval_pair(const GlintBuffers* g, const GlintQuery
                 int2 pass = (int2)(use_a, use_b);
                 if (q->prune) {
                     float4 b = g->bounds[map->level_offset[l] + (uint)by * map->level_width[l] + (uint)bx];
-                    pass.x = use_a && glint_box_reaches(b, s_a, tol);
-                    pass.y = use_b && glint_box_reaches(b, s_b, tol);
+                    pass.x = use_a && glint_box_reaches(b, s_a, node_tol);
+                    pass.y = use_b && glint_box_reaches(b, s_b, node_tol);
                     if (!pass.x && !pass.y) continue;
                 }
                 if (l > 0u) {

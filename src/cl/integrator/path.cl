@@ -178,7 +178,8 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
         }
         // Face the frame toward wo: every BSDF responds from both sides.
         if (!entering) { sh.ng = -sh.ng; sh.ns = -sh.ns; }
-        if (dot(wo_world, sh.ns) <= 0.0f) sh.ns = sh.ng;  // shading normal turned away: use ng
+        bool ns_turned_away = dot(wo_world, sh.ns) <= 0.0f;
+        if (ns_turned_away) sh.ns = sh.ng;  // shading normal turned away: use ng
         Frame frame = frame_from_normal_tangent(sh.ns, sh.dpdu);
         float3 wo = frame_to_local(frame, wo_world);
         if (mat.reflectance_texture >= 0)  // clamped to [0, 1] like pbrt-v4's diffuse reflectance
@@ -218,8 +219,18 @@ static inline float3 path_trace(const SceneView* sc, Ray ray, Rng* rng, uint* ra
                 float3 f;
                 if (pixel_glints && delta_light) {  // the light's query is not the sample's
                     BsdfContext nee_ctx = bctx;
+                    // The turn of the macro normal against the half vector across the pixel: the
+                    // surface's curvature, the pinhole at h.t, a point light at ls.distance.
+                    float3 dndu, dndv;
+                    surface_normal_derivatives(sc->infos, sc->verts, h, &dndu, &dndv);
+                    if (ns_turned_away) dndu = dndv = (float3)(0.0f);  // the frame is ng's: flat
+                    float inv_o = 1.0f / h.t, inv_i = light->type == LIGHT_POINT ? 1.0f / ls.distance : 0.0f;
+                    float3 dhdu = glint_half_vector_turn(wo_world, ls.wi, inv_o, inv_i, sh.dpdu);
+                    float3 dhdv = glint_half_vector_turn(wo_world, ls.wi, inv_o, inv_i, sh.dpdv);
+                    float3 hl = normalize(wo + wi);
+                    float4 curv = glint_curvature_uv(frame, dndu, dndv, dhdu, dhdv, fmax(hl.z, 0.0f), entering);
                     nee_ctx.glint = glint_pixel_query(prm, sc->glint_maps, (uint)mat.glint_map, sh.uv, sh.duvdx,
-                                                      sh.duvdy, ray.film_offset, mat.sigma_r);
+                                                      sh.duvdy, ray.film_offset, mat.sigma_r, curv);
                     f = bsdf_eval(&nee_ctx, m, wo, wi, entering, &bsdf_pdf);
                 } else {
                     f = bsdf_eval_and_sample(&bctx, m, wo, entering, wi, &bsdf_pdf, u_lobe, u_bsdf, &bs, &sampled);

@@ -7,7 +7,7 @@
 // the counters evaluate the renderer's terms through glint_row_terms.
 //
 // Query records as in kernels/test_glints.cl: base = (base.x, base.y, map, prune),
-// r0 = (frac.x, frac.y, sigma_r, 0), r1 = Sigma_p (s00, s01, s11, 0) in texel^2.
+// r0 = (frac.x, frac.y, sigma_r, 0), r1 = Sigma_p (s00, s01, s11, 0) in texel^2; flat (no curvature).
 #include "shared/types.h"
 #include "common/kernel.h"
 #include "glints/glint_ndf.cl"
@@ -18,7 +18,7 @@ KETTLE_KERNEL void bench_glint_ndf(GLINT_BUFFER_PARAMS, __global const int4* bas
     uint i = get_global_id(0);
     if (i >= count) return;
     GlintBuffers g = glint_buffers_make(maps, normals, jacobians, bounds);
-    GlintQuery q = glint_query_from_record(bases[i], recs[2 * i], recs[2 * i + 1]);
+    GlintQuery q = glint_query_from_record(bases[i], recs[2 * i], recs[2 * i + 1], (float4)(0.0f));
     out[i] = glint_ndf_eval(&g, &q, s[i]);
 }
 
@@ -88,7 +88,7 @@ KETTLE_KERNEL void bench_glint_naive(GLINT_BUFFER_PARAMS, __global const int4* b
     uint i = get_global_id(0);
     if (i >= count) return;
     GlintBuffers g = glint_buffers_make(maps, normals, jacobians, bounds);
-    GlintQuery q = glint_query_from_record(bases[i], recs[2 * i], recs[2 * i + 1]);
+    GlintQuery q = glint_query_from_record(bases[i], recs[2 * i], recs[2 * i + 1], (float4)(0.0f));
     out[i] = bench_naive_sum(&g, &q, s[i], absolute != 0u) * q.norm;
 }
 
@@ -109,7 +109,7 @@ KETTLE_KERNEL void bench_glint_count(GLINT_BUFFER_PARAMS, __global const int4* b
     uint i = get_global_id(0);
     if (i >= count) return;
     GlintBuffers g = glint_buffers_make(maps, normals, jacobians, bounds);
-    GlintQuery q = glint_query_from_record(bases[i], recs[2 * i], recs[2 * i + 1]);
+    GlintQuery q = glint_query_from_record(bases[i], recs[2 * i], recs[2 * i + 1], (float4)(0.0f));
     const float2 sv = s[i];
     float window = (float)(q.hi.x - q.lo.x + 1) * (float)(q.hi.y - q.lo.y + 1);
     uint reaching = 0u, lanes = 0u, above = 0u;

@@ -10,31 +10,31 @@
 #include "bsdf/bsdf.cl"
 #include "glints/footprint.cl"
 
-// One query per work item: bases[i], recs[2i], recs[2i+1]; s[i].xy. out[i] = (D, E, 0, 0).
+// One flat query per work item: bases[i], recs[2i], recs[2i+1]; s[i].xy. out[i] = (D, E, 0, 0).
 KETTLE_KERNEL void test_glint_ndf(GLINT_BUFFER_PARAMS, __global const int4* bases, __global const float4* recs,
                                   __global const float2* s, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
     GlintBuffers g = glint_buffers_make(maps, normals, jacobians, bounds);
-    GlintQuery q = glint_query_from_record(bases[i], recs[2 * i], recs[2 * i + 1]);
+    GlintQuery q = glint_query_from_record(bases[i], recs[2 * i], recs[2 * i + 1], (float4)(0.0f));
     out[i] = (float4)(glint_ndf_eval(&g, &q, s[i]), q.mass, 0.0f, 0.0f);
 }
 
 // One query for all work items, many half vectors: out[i] = (D(s[i]), E, 0, 0).
-KETTLE_KERNEL void test_glint_ndf_grid(GLINT_BUFFER_PARAMS, int4 base, float4 r0, float4 r1, __global const float2* s,
-                                       __global float4* out, uint count) {
+KETTLE_KERNEL void test_glint_ndf_grid(GLINT_BUFFER_PARAMS, int4 base, float4 r0, float4 r1, float4 r2,
+                                       __global const float2* s, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
     GlintBuffers g = glint_buffers_make(maps, normals, jacobians, bounds);
-    GlintQuery q = glint_query_from_record(base, r0, r1);
+    GlintQuery q = glint_query_from_record(base, r0, r1, r2);
     out[i] = (float4)(glint_ndf_eval(&g, &q, s[i]), q.mass, 0.0f, 0.0f);
 }
 
 // The BSDF context of a glint hit with the query of a host record.
-static inline BsdfContext test_glint_context(GlintBuffers g, int4 base, float4 r0, float4 r1) {
+static inline BsdfContext test_glint_context(GlintBuffers g, int4 base, float4 r0, float4 r1, float4 r2) {
     BsdfContext ctx = bsdf_context_none();
     ctx.glints = g;
-    ctx.glint = glint_query_from_record(base, r0, r1);
+    ctx.glint = glint_query_from_record(base, r0, r1, r2);
     return ctx;
 }
 
@@ -53,10 +53,10 @@ static inline void test_store_sample(__global float4* o, bool ok, const BsdfSamp
 
 // BRDF samples of one query: out[2i] = (wi, pdf), out[2i+1] = (weight, ok).
 KETTLE_KERNEL void test_glint_sample(GLINT_BUFFER_PARAMS, __global const Material* material, int4 base, float4 r0,
-                                     float4 r1, float4 wo, uint seed, __global float4* out, uint count) {
+                                     float4 r1, float4 r2, float4 wo, uint seed, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    BsdfContext ctx = test_glint_context(glint_buffers_make(maps, normals, jacobians, bounds), base, r0, r1);
+    BsdfContext ctx = test_glint_context(glint_buffers_make(maps, normals, jacobians, bounds), base, r0, r1, r2);
     const Material m = *material;
     float3 n = test_sample_numbers(i, seed);
     BsdfSample s;
@@ -65,10 +65,10 @@ KETTLE_KERNEL void test_glint_sample(GLINT_BUFFER_PARAMS, __global const Materia
 
 // BRDF of one query for pairs: dirs[2i] = wo, dirs[2i+1] = wi; out[i] = (f, pdf).
 KETTLE_KERNEL void test_glint_eval(GLINT_BUFFER_PARAMS, __global const Material* material, int4 base, float4 r0,
-                                   float4 r1, __global const float4* dirs, __global float4* out, uint count) {
+                                   float4 r1, float4 r2, __global const float4* dirs, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    BsdfContext ctx = test_glint_context(glint_buffers_make(maps, normals, jacobians, bounds), base, r0, r1);
+    BsdfContext ctx = test_glint_context(glint_buffers_make(maps, normals, jacobians, bounds), base, r0, r1, r2);
     const Material m = *material;
     float pdf;
     float3 f = bsdf_eval(&ctx, &m, dirs[2 * i].xyz, dirs[2 * i + 1].xyz, true, &pdf);
@@ -81,11 +81,11 @@ KETTLE_KERNEL void test_glint_eval(GLINT_BUFFER_PARAMS, __global const Material*
 // bsdf_eval_and_sample's, the same three; out[6 count + 3i..]: bsdf_eval_and_sample's without
 // pdf_used, the same three.
 KETTLE_KERNEL void test_glint_eval_and_sample(GLINT_BUFFER_PARAMS, __global const Material* material, int4 base,
-                                              float4 r0, float4 r1, __global const float4* dirs, uint seed,
+                                              float4 r0, float4 r1, float4 r2, __global const float4* dirs, uint seed,
                                               __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    BsdfContext ctx = test_glint_context(glint_buffers_make(maps, normals, jacobians, bounds), base, r0, r1);
+    BsdfContext ctx = test_glint_context(glint_buffers_make(maps, normals, jacobians, bounds), base, r0, r1, r2);
     const Material m = *material;
     float3 n = test_sample_numbers(i, seed);
     float3 wo = dirs[2 * i].xyz, wi = dirs[2 * i + 1].xyz;
@@ -130,15 +130,18 @@ KETTLE_KERNEL void test_glint_query_for_hit(__global const GlintMap* maps, __glo
     store_query(out, i, count, glint_query_for_hit(maps, 0u, a.xy, a.zw, b.xy, scale, GLINT_FOOTPRINT_FULL, b.z));
 }
 
-// A path's hit under the render's footprint rule: in[3i] = (uv, duv/dx), in[3i+1] = (duv/dy,
-// film offset), in[3i+2] = (1: PIXEL's query for a camera hit's delta lights, 0: the path's query;
-// sigma_r, 0, 0); out as store_query.
+// A path's hit under the render's footprint rule: in[4i] = (uv, duv/dx), in[4i+1] = (duv/dy,
+// film offset), in[4i+2] = (1: PIXEL's query for a camera hit's delta lights, 0: the path's query;
+// sigma_r, 0, 0), in[4i+3] = the curvature per uv (PIXEL's); out as store_query, then
+// out[2 count + i] = K per texel, out[3 count + i] = (shift, curv_tol); zeros when flat.
 KETTLE_KERNEL void test_glint_query_for_path_hit(__global const RenderParams* prm, __global const GlintMap* maps,
                                                  __global const float4* in, __global float4* out, uint count) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    float4 a = in[3 * i], b = in[3 * i + 1], c = in[3 * i + 2];
-    store_query(out, i, count,
-                c.x != 0.0f ? glint_pixel_query(prm, maps, 0u, a.xy, a.zw, b.xy, b.zw, c.y)
-                            : glint_query_for_path_hit(prm, maps, 0u, a.xy, a.zw, b.xy, c.y));
+    float4 a = in[4 * i], b = in[4 * i + 1], c = in[4 * i + 2];
+    GlintQuery q = c.x != 0.0f ? glint_pixel_query(prm, maps, 0u, a.xy, a.zw, b.xy, b.zw, c.y, in[4 * i + 3])
+                               : glint_query_for_path_hit(prm, maps, 0u, a.xy, a.zw, b.xy, c.y);
+    store_query(out, i, count, q);
+    out[2 * count + i] = q.curved ? q.curv : (float4)(0.0f);
+    out[3 * count + i] = q.curved ? (float4)(q.s_shift, q.curv_tol) : (float4)(0.0f);
 }

@@ -51,7 +51,8 @@ std::vector<float> evaluateNdf(ocl::Context& ctx, const GlintDeviceBuffers& g, c
     ocl::Buffer sb = ocl::Buffer::fromVector(ctx, toFloat2(s)), out(ctx, n * sizeof(dev::float4));
     ocl::Kernel k = ctx.kernel("kernels/test_glints.cl", "test_glint_ndf_grid");
     cl_uint i = g.setArgs(k);
-    k.arg(i, q.baseRecord()).arg(i + 1, q.record0()).arg(i + 2, q.record1()).arg(i + 3, sb).arg(i + 4, out).arg(i + 5, n).run(n);
+    k.arg(i, q.baseRecord()).arg(i + 1, q.record0()).arg(i + 2, q.record1()).arg(i + 3, q.record2()).arg(i + 4, sb)
+        .arg(i + 5, out).arg(i + 6, n).run(n);
     std::vector<dev::float4> r = out.readVector<dev::float4>(n);
     std::vector<float> d(n);
     for (uint32_t j = 0; j < n; ++j) d[j] = r[j].x;

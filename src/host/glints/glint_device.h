@@ -29,10 +29,15 @@ struct NdfQuery {
     float s00 = 1.0f, s01 = 0.0f, s11 = 1.0f;
     float sigmaR = 0.005f;
     bool prune = true;
+    // A curved surface's footprint (glint_query_set_curvature): K = (dsx/dU, dsx/dV, dsy/dU,
+    // dsy/dV) per texel and the half-vector shift K (u_hit - u_p). Zero: flat.
+    glm::vec4 curvature{0.0f};
+    glm::vec2 shift{0.0f};
 
     dev::int4 baseRecord() const { return {base.x, base.y, map, prune ? 1 : 0}; }
-    dev::float4 record0() const { return {frac.x, frac.y, sigmaR, 0.0f}; }
-    dev::float4 record1() const { return {s00, s01, s11, 0.0f}; }
+    dev::float4 record0() const { return {frac.x, frac.y, sigmaR, shift.x}; }
+    dev::float4 record1() const { return {s00, s01, s11, shift.y}; }
+    dev::float4 record2() const { return {curvature.x, curvature.y, curvature.z, curvature.w}; }
 };
 
 // The same map and query as the double reference takes them (the reference depends on nothing of
