@@ -12,7 +12,8 @@ import numpy as np
 
 import cases
 
-KETTLE = os.path.join(cases.ROOT, "build", "kettle")
+# The kettle binary: build/kettle, or $KETTLE_BIN (a copy, so the tree can be rebuilt during a run).
+KETTLE = os.environ.get("KETTLE_BIN") or os.path.join(cases.ROOT, "build", "kettle")
 LLVM_CANDIDATES = ["/usr/lib/llvm-19/lib/libLLVM-19.so", "/usr/lib/x86_64-linux-gnu/libLLVM-19.so",
                    "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1", "/usr/lib/llvm-18/lib/libLLVM-18.so",
                    "/usr/lib/x86_64-linux-gnu/libLLVM-18.so", "/usr/lib/llvm-17/lib/libLLVM-17.so",
