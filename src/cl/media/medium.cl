@@ -434,13 +434,18 @@ static inline float medium_grid_depth_marched(__global const float* density, con
 // Transmittance over [ta, tb] by an unbiased ray march: exp(-s D) for unit-density optical depth
 // D = int density and rgb coefficients s, as exp(-s c) sum_k (s (c - D))^k / k! around a pivot c,
 // one jittered march (medium_grid_depth_marched). Each (c - D) of a term is a further independent
-// march, so every term is unbiased; the first is always taken, later ones by Russian roulette on
-// the size of the term so far, which makes the sum unbiased too (the power-series estimators of
+// march, so every term is unbiased; the first correction is taken with probability
+// MEDIUM_SERIES_FIRST_KEEP, later ones by Russian roulette on the size of the term so far, which
+// makes the sum unbiased too (the power-series estimators of
 // Georgiev et al. 2019 with a marched pivot, as in Kettunen et al. 2021). Marches are nearly
 // exact, so the terms fall fast and the noise is that of ray marching, without its bias (exp of
 // an unbiased depth is biased high). An estimate can be slightly negative. A pivot transmittance
 // below MEDIUM_RATIO_RR_THRESHOLD plays Russian roulette before the corrections are marched.
 #define MEDIUM_SERIES_TAIL 0.05f  // later terms smaller than this are taken with probability |term| / it
+// The first correction is a small (a march is nearly exact) zero-mean-ish term that cost a whole
+// march: taken half the time (twice its size), the plume lit from inside in single scattering
+// renders 1.18x faster for 1.05x the relMSE (64 spp, 6 rounds x 2 seeds, interleaved).
+#define MEDIUM_SERIES_FIRST_KEEP 0.5f
 static inline float3 medium_transmittance_series(__global const float* density, const Medium* m, float3 o, float3 d,
                                                  float ta, float tb, Rng* r) {
     if (!(tb > ta)) return (float3)(1.0f);
@@ -462,11 +467,9 @@ static inline float3 medium_transmittance_series(__global const float* density, 
     }
     float3 term = (float3)(1.0f), sum = (float3)(1.0f);
     for (uint k = 1u;; ++k) {
-        if (k > 1u) {
-            float keep = fmin(1.0f, max_component(fabs(term)) / MEDIUM_SERIES_TAIL);
-            if (!(rng_next(r) < keep)) break;
-            term /= keep;
-        }
+        float keep = k > 1u ? fmin(1.0f, max_component(fabs(term)) / MEDIUM_SERIES_TAIL) : MEDIUM_SERIES_FIRST_KEEP;
+        if (!(rng_next(r) < keep)) break;
+        term /= keep;
         // Bounded time over an unbiased answer: a series still growing after MEDIUM_MAX_STEPS
         // lookups (terms s (c - X) far above 1) gives the pivot's transmittance, which is bounded.
         if (steps > MEDIUM_MAX_STEPS) return T;
