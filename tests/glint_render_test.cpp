@@ -227,10 +227,11 @@ void expectPixelFootprintsAreThePixelFilters(const Scene& s, double noise, doubl
 // footprints'; without the half vector's turn across the pixel (glint_curvature_uv) it was 0.027
 // and 0.024 (each sample saw the pixel's glints from its own half vector), hence 0.01.
 TEST(GlintRender, PixelFootprintsGiveEverySampleOfAPixelTheSameGlints) {
-    for (SceneFilter::Type type : {SceneFilter::Type::Box, SceneFilter::Type::Gaussian}) {
-        bool isBox = type == SceneFilter::Type::Box;
-        SCOPED_TRACE(isBox ? "box filter" : "Gaussian filter");
-        Scene s = plateScene(bumpyNormalMap(), true);
+    for (int variant = 0; variant < 3; ++variant) {
+        SceneFilter::Type type = variant == 0 ? SceneFilter::Type::Box : SceneFilter::Type::Gaussian;
+        bool isBox = type == SceneFilter::Type::Box, below = variant == 2;
+        SCOPED_TRACE(isBox ? "box filter" : below ? "Gaussian filter, the plate's back" : "Gaussian filter");
+        Scene s = plateScene(bumpyNormalMap(), true, below);
         s.filter.type = type;
         s.filter.xRadius = isBox ? 0.5f : 1.5f;
         s.filter.yRadius = isBox ? 1.0f : 0.75f;

@@ -205,11 +205,14 @@ TEST(Glint, PrunedEqualsUnpruned) {
             std::vector<float> full = g.ndf(q, s);
             float peak = *std::max_element(full.begin(), full.end());
             const double tails = 1.5e-8 * mass / (2.0 * M_PI * q.sigmaR * q.sigmaR);
+            int here = 0;
             for (size_t i = 0; i < s.size(); ++i) {
                 EXPECT_LE(pruned[i], full[i] * (1.0f + 1e-5f) + 1e-30f);
                 EXPECT_NEAR(pruned[i], full[i], 1e-5 * full[i] + tails) << "map " << map << " footprint " << fp;
-                compared += full[i] > 1e-3f * peak && full[i] > 100.0 * tails;
+                here += full[i] > 1e-3f * peak && full[i] > 100.0 * tails;
             }
+            EXPECT_GT(here, 10) << "map " << map << " footprint " << fp << ": no glints compared";
+            compared += here;
         }
     EXPECT_GT(compared, 200);  // the comparison saw real glints, not only zeros
 }

@@ -583,8 +583,9 @@ def reanalyse(a):
         for m in s["floors"]:
             b.refs[(s["case"], m)] = {"floor": s["floors"][m], "spp": s["ref_spp"][m], "seconds": s["ref_seconds"][m]}
     a.cases = [s["case"] for s in old["summary"]]
-    summ = b.summary()
     info = old["machine"]
+    a.width, a.height = info["resolution"]
+    summ = b.summary()
     with open(base + ".json", "w") as f:
         json.dump({"machine": info, "summary": summ}, f, indent=1)
     b.write_markdown(base + ".md", summ, info)

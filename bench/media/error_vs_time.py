@@ -174,8 +174,7 @@ def reanalyse(a):
     for r in csv.DictReader(open(base + ".csv")):
         r["spp"], r["seed"] = int(r["spp"]), int(r["seed"])
         r["time_s"], r["relmse"] = float(r["time_s"]), float(r["relmse"])
-        if r.get("relmae"):
-            r["relmae"] = float(r["relmae"])
+        r["relmae"] = float(r["relmae"]) if r.get("relmae") else None
         r["wall_s"] = float(r["wall_s"]) if r["wall_s"] else None
         rows.append(r)
     floors = {c: v["ref_floor"] for c, v in meta["cases"].items()}
@@ -406,7 +405,7 @@ def analyse_stat(rows, a, floors, stat, metric="relmse"):
         s["mis_over_best_single_interp"] = T["mis"]["time_to_target_s"] / best_single_i
         s["delta_over_mis_fit"] = T["delta"]["C_fit"] / T["mis"]["C_fit"]
         s["delta_over_mis_interp"] = T["delta"]["time_to_target_s"] / T["mis"]["time_to_target_s"]
-        if "cycles-mis" in T:
+        if "cycles-mis" in T and metric == "relmse":
             kb = min(T[x]["C_fit"] for x in TECHS)
             cb = min(T[x]["C_fit"] for x in CYCLES_TECHS)
             s["kettle_best_over_cycles_best_equal_time_relmse"] = kb / cb
@@ -419,7 +418,8 @@ def analyse(rows, a, floors, meta):
     """The mean's summary, with the median's under each case's "median" and relMAE's under "relmae"."""
     summary = analyse_stat(rows, a, floors, np.mean)
     by_median = analyse_stat(rows, a, floors, np.median)
-    by_mae = analyse_stat(rows, a, floors, np.mean, "relmae") if "relmae" in rows[0] else {}
+    has_mae = all(r.get("relmae") is not None for r in rows)
+    by_mae = analyse_stat(rows, a, floors, np.mean, "relmae") if has_mae else {}
     for c in summary:
         summary[c]["median"] = by_median[c]
         if c in by_mae:
@@ -455,7 +455,7 @@ def write_outputs(a, rows, meta, summary, floors):
         for tech, v in s["techniques"].items():
             L.append(f"| {tech} | {fmt(v['time_to_target_s'])} | {v['how']} | {fmt(v['time_to_target_fit_s'])} | "
                      f"{v['final_spp']} | {fmt(v['final_time_s'])} | {fmt(v['final_relmse'])} |")
-        stats = [("mean", s), ("median", s["median"])] + ([("relMAE mean", s["relmae"])] if "relmae" in s else [])
+        stats = [("mean", s), ("median", s["median"])] + ([("relMAE mean (fits: relMAE^2 ~ C/t, which delta tracking's relMAE does not follow)", s["relmae"])] if "relmae" in s else [])
         for name, v in stats:
             L += ["", f"By the {name} of the repeats (target {fmt(v['target_relmse'])}): delta / mis time to target {fmt(v['delta_over_mis_interp'])} "
                   f"(interpolated), {fmt(v['delta_over_mis_fit'])} (fit); mis / best single technique "
@@ -493,7 +493,7 @@ def plot(a, rows, summary, floors, meta, base):
               "plume-far": "plume, far point light only",
               "plume-env": "plume, constant environment only"}
     n = len(a.cases)
-    metrics = ["relmse"] + (["relmae"] if "relmae" in rows[0] else [])
+    metrics = ["relmse"] + (["relmae"] if "relmae" in summary[a.cases[0]] else [])
     fig, axes = plt.subplots(len(metrics), n, figsize=(4.2 * n, 4.0 * len(metrics)), squeeze=False)
     for row, metric in zip(axes, metrics):
         for ax, c in zip(row, a.cases):

@@ -278,12 +278,13 @@ static inline int glint_floor_div(int a, int b) {
 // D(s_a) is glint_ndf_eval(s_a)'s bit for bit, and so is D(s_b).
 static inline float2 glint_ndf_eval_pair(const GlintBuffers* g, const GlintQuery* q, float2 s_a, float2 s_b,
                                          bool use_b) {
+    // The disk is the hit's: a half vector there may leave it in the centre's frame.
+    bool use_a = dot(s_a, s_a) < 1.0f;
+    use_b = use_b && dot(s_b, s_b) < 1.0f;
     if (q->curved) {
         s_a += q->s_shift;
         s_b += q->s_shift;
     }
-    bool use_a = dot(s_a, s_a) < 1.0f;
-    use_b = use_b && dot(s_b, s_b) < 1.0f;
     if (!q->valid || !(use_a || use_b)) return (float2)(0.0f);
     __global const GlintMap* map = &g->maps[q->map];
     const int w = (int)map->width, h = (int)map->height;

@@ -35,7 +35,8 @@ static inline float mean3(float3 v) { return (v.x + v.y + v.z) * (1.0f / 3.0f); 
 // Media.PaddedAndCroppedGridsRenderTheSame; gone with hashed seeds).
 #define MEDIUM_STREAMS 4u
 // Under Sobol a stream's first draws are stratified (delta tracking's first step and its
-// decision, a march's pivot offset and first correction), the rest independent: beyond them the
+// decision, a march's pivot offset, its first correction's keep draw and offset), the rest
+// independent: beyond them the
 // draws mean different things from sample to sample and stratification buys little for its cost.
 #define MEDIUM_STREAM_SOBOL_DIMS 4u
 #define MEDIUM_STREAM_TRACK 0u      // distance sampling along the path's ray
@@ -444,7 +445,8 @@ static inline float medium_grid_depth_marched(__global const float* density, con
 #define MEDIUM_SERIES_TAIL 0.05f  // later terms smaller than this are taken with probability |term| / it
 // The first correction is a small (a march is nearly exact) zero-mean-ish term that cost a whole
 // march: taken half the time (twice its size), the plume lit from inside in single scattering
-// renders 1.18x faster for 1.05x the relMSE (64 spp, 6 rounds x 2 seeds, interleaved).
+// rendered in 1.10 s instead of 1.29 s for 1.05x the relMSE (64 spp, 6 rounds x 2 seeds,
+// interleaved, 2-core AMD EPYC).
 #define MEDIUM_SERIES_FIRST_KEEP 0.5f
 static inline float3 medium_transmittance_series(__global const float* density, const Medium* m, float3 o, float3 d,
                                                  float ta, float tb, Rng* r) {

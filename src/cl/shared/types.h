@@ -83,8 +83,9 @@ typedef struct {
 // Truncation of the Gaussians, in standard deviations. GLINT_WINDOW_SIGMAS: the query window
 // (elements whose spatial weight is below exp(-25/2) = 3.7e-6 of the peak are left out).
 // GLINT_PRUNE_SIGMAS: the elements' normal bounds (spatial reach) and the normal-space test
-// against s (sigma_r); a pruned element's term is below exp(-18) = 1.5e-8 of its peak, so the
-// pruned sum equals the full one to ~1e-6 of D's peak (tests/glint_test.cpp).
+// against s (sigma_r); a pruned element's term is below exp(-18) = 1.5e-8 of its peak
+// w_i / (2 pi sqrt(det C_i)), so the pruned sum is the full one less at most 1.5e-8 E /
+// (2 pi sigma_r^2) (tests/glint_test.cpp, PrunedEqualsUnpruned).
 #define GLINT_WINDOW_SIGMAS 5.0f
 #define GLINT_PRUNE_SIGMAS 6.0f
 // Footprints (texels): GLINT_FOOTPRINT_MIN_SIGMA^2 I is added to every footprint (it damps the

@@ -48,7 +48,7 @@ reference::FootprintD referenceFootprint(const NdfQuery& q);
 // D(s) for one query at many s; `mass` (if given) receives the query's E.
 std::vector<float> evaluateNdf(ocl::Context& ctx, const GlintDeviceBuffers& g, const NdfQuery& q,
                                const std::vector<glm::vec2>& s, float* mass = nullptr);
-// D(s[i]) of query q[i], pairwise.
+// D(s[i]) of query q[i], pairwise: flat queries only (curvature and shift are not passed).
 std::vector<float> evaluateNdfPairs(ocl::Context& ctx, const GlintDeviceBuffers& g, const std::vector<NdfQuery>& q,
                                     const std::vector<glm::vec2>& s);
 
