@@ -828,7 +828,22 @@ TEST(Glint, PixelFootprintQueryIsCentredOnThePixelAndKeepsPartOfTheOffsetWhenCap
     }
     EXPECT_NEAR(r[3 * n + 2].x, 0.5f * 0.0025f - 0.1f * 0.007375f, 2e-7f);
     EXPECT_NEAR(r[3 * n + 2].y, -0.2f * 0.0025f - 0.3f * 0.007375f, 2e-7f);
-    EXPECT_GT(r[3 * n + 2].z, 0.0f);  // the pyramid's widening
+    {
+        // The pyramid's widening per axis: |K| (max |d| over the window + reach), the window
+        // lo..hi as glint_query_make has it, K the query's (K A above).
+        const double h2 = double(GLINT_SIGMA_H) * GLINT_SIGMA_H, reach = double(GLINT_PRUNE_SIGMAS) * GLINT_SIGMA_H;
+        const double bx = r[2].x, by = r[2].y, fx = r[2].z, fy = r[2].w;
+        const double rx = GLINT_WINDOW_SIGMAS * std::sqrt(h2 + r[n + 2].x), ry = GLINT_WINDOW_SIGMAS * std::sqrt(h2 + r[n + 2].z);
+        const double lox = bx + std::ceil(fx - 0.5 - rx), hix = bx + std::floor(fx - 0.5 + rx);
+        const double loy = by + std::ceil(fy - 0.5 - ry), hiy = by + std::floor(fy - 0.5 + ry);
+        const double dx = std::max(bx - lox + fx - 0.5, hix - bx + 0.5 - fx);
+        const double dy = std::max(by - loy + fy - 0.5, hiy - by + 0.5 - fy);
+        const dev::float4& k = r[2 * n + 2];
+        const double tx = std::abs(k.x) * (dx + reach) + std::abs(k.y) * (dy + reach);
+        const double ty = std::abs(k.z) * (dx + reach) + std::abs(k.w) * (dy + reach);
+        EXPECT_NEAR(r[3 * n + 2].z, tx, 1e-5 * tx);
+        EXPECT_NEAR(r[3 * n + 2].w, ty, 1e-5 * ty);
+    }
     // Capped: centre uv - (1 - 1/2) (0.1, 0.1) = (0.25, 0.55) = (16, 17.6) texels; 256 per axis.
     r = query(capped, large);
     EXPECT_NEAR(texel(r[0]).x, 16.0f, 1e-4f);
