@@ -45,9 +45,9 @@ static inline float atan2_fast(float y, float x) {
 // log(x) for normal x > 0 to 1.5e-7 relative (every positive normal float checked), for
 // free-flight distances -log(1 - u): the exponent, then log(m) for m in [sqrt(1/2), sqrt(2)) as
 // t P(t), t = m - 1, P of degree 8 with P(0) = 1 (least squares in relative error on Chebyshev
-// nodes). PoCL's log (SLEEF's 1-ulp, not
-// inlined) was 10-12% of a render in a density grid. Zero, subnormal, negative or non-finite
-// input is not handled (1 - u, u in [0, 1), is none of them).
+// nodes). PoCL's log (SLEEF's 1-ulp, not inlined) was 10-12% of a render in a density grid.
+// Zero, subnormal, negative or non-finite input is not handled (1 - u, u in [0, 1), is none of
+// them).
 static inline float log_fast(float x) {
     int bits = as_int(x);
     int e = (bits >> 23) - 127;

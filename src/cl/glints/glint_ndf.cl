@@ -139,8 +139,8 @@ static inline GlintQuery glint_query_make(uint map, int2 base, float2 frac, floa
 // footprints on a curved surface, or with the camera or a point light near: glint_curvature_uv in
 // glints/footprint.cl): in the frame of the footprint's centre u_p, and with the half vector
 // held at its value there, the map's normal at u is n(u) + K (u - u_p), K per texel in the map's
-// s coordinates. Each element's normal then is
-// n_i - K d_i (d_i = u_p - u_i) and its Jacobian J_i + K (exact for a linear map), and a half
+// s coordinates. Each element's normal then is n_i - K d_i (d_i = u_p - u_i) and its Jacobian
+// J_i + K (exact for a linear map), and a half
 // vector s of the hit's own frame is s + shift in the centre's, shift = K (u_hit - u_p) (first
 // order). The pyramid's boxes hold n_i +- reach |J_i|, so its test widens per axis by what K can
 // add inside the window: |K d| + reach |K|. A flat K (or a non-finite one) leaves q as it was.

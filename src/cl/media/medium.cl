@@ -36,8 +36,8 @@ static inline float mean3(float3 v) { return (v.x + v.y + v.z) * (1.0f / 3.0f); 
 #define MEDIUM_STREAMS 4u
 // Under Sobol a stream's first draws are stratified (delta tracking's first step and its
 // decision, a march's pivot offset, its first correction's keep draw and offset), the rest
-// independent: beyond them the
-// draws mean different things from sample to sample and stratification buys little for its cost.
+// independent: beyond them the draws mean different things from sample to sample and
+// stratification buys little for its cost.
 #define MEDIUM_STREAM_SOBOL_DIMS 4u
 #define MEDIUM_STREAM_TRACK 0u      // distance sampling along the path's ray
 #define MEDIUM_STREAM_CAMERA_T 1u   // transmittance to an equi-angular point on that ray
@@ -437,8 +437,8 @@ static inline float medium_grid_depth_marched(__global const float* density, con
 // one jittered march (medium_grid_depth_marched). Each (c - D) of a term is a further independent
 // march, so every term is unbiased; the first correction is taken with probability
 // MEDIUM_SERIES_FIRST_KEEP, later ones by Russian roulette on the size of the term so far, which
-// makes the sum unbiased too (the power-series estimators of
-// Georgiev et al. 2019 with a marched pivot, as in Kettunen et al. 2021). Marches are nearly
+// makes the sum unbiased too (the power-series estimators of Georgiev et al. 2019 with a marched
+// pivot, as in Kettunen et al. 2021). Marches are nearly
 // exact, so the terms fall fast and the noise is that of ray marching, without its bias (exp of
 // an unbiased depth is biased high). An estimate can be slightly negative. A pivot transmittance
 // below MEDIUM_RATIO_RR_THRESHOLD plays Russian roulette before the corrections are marched.
